@@ -7,6 +7,7 @@ use super::kernel::Kernel;
 use super::physics::{Ddt, Pair, PairConsts, Viscosity};
 use crate::kgc::correction::Correction;
 use crate::kgc::gradient::Coeffs32;
+use super::kgc_pass::Sums;
 use rayon::prelude::*;
 
 /// Results of one force evaluation, per particle (same order as the particle arrays).
@@ -24,9 +25,13 @@ pub struct Forces {
     pub shift_ok: Vec<bool>,
     /// Laminar+SPS: τ̂ computed from this evaluation's strain (used by the next one).
     pub tau_new: Vec<[f32; 6]>,
-    /// Kernel-gradient correction coefficients of the fluid particles (index i − npb), from
-    /// this evaluation's pre-pass (src/sph/kgc_pass.rs); empty without KGC.
+    /// Kernel-gradient correction coefficients of the fluid particles (index i − npb) from
+    /// the pre-pass (src/sph/kgc_pass.rs), when this evaluation had none carried over; empty
+    /// without KGC.
     pub kgc: Vec<Coeffs32>,
+    /// The coefficients for the next evaluation, from this one's pair sums (index i − npb;
+    /// empty without KGC).
+    pub kgc_next: Vec<Coeffs32>,
     scratch: Scratch,
 }
 
@@ -54,6 +59,9 @@ pub struct Input<'a> {
     pub two_d: bool,
     /// Shifting mode (1 no bound, 2 no fixed, 3 full) when shifting is on.
     pub shift_mode: u8,
+    /// KGC coefficients carried over from the previous evaluation (`Forces::kgc_next`, per
+    /// particle, boundaries included); any other length (e.g. empty) runs the pre-pass.
+    pub kgc: &'a [Coeffs32],
 }
 
 /// What the pair loop reads of a neighbour, packed into one 32-byte record (one load instead of
@@ -267,10 +275,13 @@ struct Acc {
     sdiv: f32,
     shift_ok: bool,
     strain: [f32; 6],
+    /// KGC moment sums over fluid and boundary neighbours (src/sph/kgc_pass.rs).
+    kgc_f: Sums,
+    kgc_b: Sums,
 }
 
 /// Per fluid particle results.
-type FluidOut = ([f32; 3], f32, f32, [f32; 3], f32, bool, [f32; 6]);
+type FluidOut = ([f32; 3], f32, f32, [f32; 3], f32, bool, [f32; 6], Coeffs32);
 
 /// Shared per-evaluation values of the fluid pass.
 struct Ctx<'a, K, V, D> {
@@ -282,6 +293,8 @@ struct Ctx<'a, K, V, D> {
     nb: &'a [NbData],
     /// KGC coefficients of the fluid particles (empty without KGC).
     kgc: &'a [Coeffs32],
+    /// W(0), for the KGC moments' focal point.
+    w0: f64,
     fourh2: f32,
     thr: f32,
 }
@@ -343,7 +356,12 @@ fn fluid_rows<
             // The gradient of the pressure and continuity terms: ∇_i W_ij, or with KGC the
             // blended corrected Gᵠ_ij = φ_i W̃'_ij + (1 − φ_i) ∇_i W_ij (docs/kgc.md §8).
             let g = if C::ENABLED {
-                kgc_i.weight(p.fr, cx.k.w(r))
+                let w = cx.k.w(r);
+                // The moment sums of the next evaluation's coefficients.
+                let vg = [0, 1, 2].map(|k| p.fr[k] * p.inv_rho_j);
+                let s = if BOUND { &mut a.kgc_b } else { &mut a.kgc_f };
+                s.add::<C, false>(w * p.inv_rho_j, vg, p.dx);
+                kgc_i.weight(p.fr, w)
             } else {
                 p.fr
             };
@@ -351,17 +369,20 @@ fn fluid_rows<
             if C::ENABLED {
                 // φ (p_j − p_i) W̃' + (1 − φ)(p_i + p_j) ∇W, written as the consistent
                 // difference form with Gᵠ plus (1 − φ) of the symmetric form's free-surface
-                // term 2 p_i ∇W (docs/kgc.md §8).
-                let prs = dj.p_rho * di.inv_rho - di.p_rho * p.inv_rho_j;
-                let mut sym = 2.0 * kgc_i.sym * di.p_rho * p.inv_rho_j;
+                // term 2 p_i ∇W (docs/kgc.md §8). Only the p_j part is summed per pair: the
+                // p_i parts are p_i/ρ_i times sums of m_j Gᵠ/ρ_j and m_j ∇W/ρ_j, which are the
+                // moment sums, added after the loop ([`kgc_pi_terms`]).
+                let pm = -mass_j * dj.p_rho * di.inv_rho;
+                a.acc[0] += pm * g[0] + va[0];
+                a.acc[1] += pm * g[1] + va[1];
+                a.acc[2] += pm * g[2] + va[2];
                 if K::TENSILE {
                     // The cubic kernel's tensile correction keeps the uncorrected gradient.
-                    sym += tens * (di.tensile + dj.tensile);
+                    let tm = -mass_j * tens * (di.tensile + dj.tensile);
+                    a.acc[0] += tm * p.fr[0];
+                    a.acc[1] += tm * p.fr[1];
+                    a.acc[2] += tm * p.fr[2];
                 }
-                let (pm, sm) = (-mass_j * prs, -mass_j * sym);
-                a.acc[0] += pm * g[0] + sm * p.fr[0] + va[0];
-                a.acc[1] += pm * g[1] + sm * p.fr[1] + va[1];
-                a.acc[2] += pm * g[2] + sm * p.fr[2] + va[2];
             } else {
                 // (p_i + p_j)/(ρ_i ρ_j) without a division.
                 let mut prs = di.p_rho * p.inv_rho_j + dj.p_rho * di.inv_rho;
@@ -448,12 +469,18 @@ fn fluid_particle<
         sdiv: 0.0,
         shift_ok: true,
         strain: [0.0; 6],
+        kgc_f: Sums::default(),
+        kgc_b: Sums::default(),
     };
     let Worker {
         fluid, bound, buf, ..
     } = w;
     fluid_rows::<K, V, D, SHIFT, false, SERIES, C>(cx, i, fluid, buf, &mut a);
     fluid_rows::<K, V, D, SHIFT, true, SERIES, C>(cx, i, bound, buf, &mut a);
+    if C::ENABLED {
+        let k = &cx.kgc[i - inp.npb];
+        kgc_pi_terms(inp, k, cx.nb[i].p_rho, &a.kgc_f, &a.kgc_b, &mut a.acc);
+    }
     if D::ENABLED && !(D::BOUND_CANCELS && a.has_bound) {
         a.ar += a.ddt_sum;
     }
@@ -465,7 +492,26 @@ fn fluid_particle<
     } else {
         [0.0; 6]
     };
-    (a.acc, a.ar, a.vd, a.sg, a.sdiv, a.shift_ok, tau_new)
+    let kgc_next = if C::ENABLED {
+        super::kgc_pass::finish::<C>(inp, cx.nb, i, &a.kgc_f, &a.kgc_b, cx.w0)
+    } else {
+        Coeffs32::default()
+    };
+    (a.acc, a.ar, a.vd, a.sg, a.sdiv, a.shift_ok, tau_new, kgc_next)
+}
+
+/// The p_i parts of the corrected pressure term of fluid particle i (docs/kgc.md §8), from its
+/// moment sums `sf` (fluid) and `sb` (boundary neighbours): with Gᵠ = ñ∘∇W + ã W and
+/// β_m = Σ_j m_j ∇_i W_ij/ρ_j, γ_m = Σ_j m_j W_ij/ρ_j,
+/// Σ_j m_j (p_i/(ρ_i ρ_j)) (Gᵠ_ij − 2(1 − φ) ∇_i W_ij) = (p_i/ρ_i) ((ñ − 2(1 − φ))∘β_m + ã γ_m).
+#[inline(always)]
+fn kgc_pi_terms(inp: &Input, k: &Coeffs32, p_rho_i: f32, sf: &Sums, sb: &Sums, acc: &mut [f32; 3]) {
+    let (mf, mb) = (inp.massfluid, inp.massbound);
+    let gamma = mf * sf.gamma + mb * sb.gamma;
+    for a in 0..3 {
+        let beta = mf * sf.beta[a] + mb * sb.beta[a];
+        acc[a] += p_rho_i * ((k.n[a] - 2.0 * k.sym) * beta + k.a[a] * gamma);
+    }
 }
 
 /// Computes the forces on every particle; with `C` enabled the pressure gradient and velocity
@@ -529,9 +575,16 @@ pub fn compute<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction
     let margin = 8.0 * f32::EPSILON as f64 * (ext as f64 + period);
     let reach = 2.0 * inp.c.h as f64 * (1.0 + 1e-4) + margin;
     let thr = (reach * reach) as f32;
-    if C::ENABLED {
+    // KGC: the coefficients carried over from the previous evaluation, or (first evaluation)
+    // those of the pre-pass.
+    let carried = C::ENABLED && inp.kgc.len() == np;
+    if C::ENABLED && !carried {
         super::kgc_pass::coefficients::<K, C>(&k, inp, &scratch.pf, &scratch.nb, thr, &mut out.kgc);
     }
+    if C::ENABLED {
+        out.kgc_next.resize(np - npb, Coeffs32::default());
+    }
+    let w0 = k.w(0.0) as f64;
     let cx = Ctx {
         k,
         visc,
@@ -539,7 +592,8 @@ pub fn compute<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction
         inp,
         pf: &scratch.pf,
         nb: &scratch.nb,
-        kgc: &out.kgc,
+        kgc: if carried { &inp.kgc[npb..] } else { &out.kgc[..] },
+        w0,
         fourh2,
         thr,
     };
@@ -598,6 +652,7 @@ pub fn compute<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction
         shift_div: &mut out.shift_div,
         shift_ok: &mut out.shift_ok,
         tau_new: &mut out.tau_new,
+        kgc_next: &mut out.kgc_next,
     };
     if D::ENABLED && super::physics::series_ok(&inp.c) {
         fluid_pass::<K, V, D, SHIFT, true, C>(&cx, outs);
@@ -616,6 +671,8 @@ struct FluidOuts<'o> {
     shift_div: &'o mut [f32],
     shift_ok: &'o mut [bool],
     tau_new: &'o mut [[f32; 6]],
+    /// Fluid index (empty without KGC).
+    kgc_next: &'o mut [Coeffs32],
 }
 
 /// The fluid pass; `SERIES` when [`super::physics::series_ok`] holds (no `powf` in the loop).
@@ -639,7 +696,23 @@ fn fluid_pass<
         vd: vd_f,
         ..
     } = o;
-    if !SHIFT && !V::SPS {
+    if !SHIFT && !V::SPS && C::ENABLED {
+        // Results written in place, with the next coefficients.
+        ace_f
+            .par_iter_mut()
+            .zip(ar_f.par_iter_mut())
+            .zip(vd_f.par_iter_mut())
+            .zip(o.kgc_next.par_iter_mut())
+            .enumerate()
+            .with_min_len(256)
+            .for_each_init(Worker::new, |w, (ii, (((acc, ar), vd), kn))| {
+                let (a, r, v, .., k) = fluid_particle::<K, V, D, SHIFT, SERIES, C>(cx, w, ii + npb);
+                *acc = a;
+                *ar = r;
+                *vd = v;
+                *kn = k;
+            });
+    } else if !SHIFT && !V::SPS {
         // Results written in place.
         ace_f
             .par_iter_mut()
@@ -662,7 +735,10 @@ fn fluid_pass<
                 fluid_particle::<K, V, D, SHIFT, SERIES, C>(cx, w, ii + npb)
             })
             .collect();
-        for (ii, (acc, r, v, g, div, ok, tau)) in results.into_iter().enumerate() {
+        for (ii, (acc, r, v, g, div, ok, tau, kn)) in results.into_iter().enumerate() {
+            if C::ENABLED {
+                o.kgc_next[ii] = kn;
+            }
             ace_f[ii] = acc;
             ar_f[ii] = r;
             vd_f[ii] = v;

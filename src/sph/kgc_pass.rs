@@ -3,7 +3,12 @@
 //! with V_j = m_j/ρ_j and the focal point's V_i W(0)), turned into the coefficients a_i, n_i
 //! the force loop applies to every pair, blended toward the uncorrected gradient where the
 //! support is truncated by a free surface (src/kgc/blend.rs). Same cell search and candidate filter as the force
-//! loop (src/sph/interaction.rs), one extra neighbour loop per evaluation.
+//! loop (src/sph/interaction.rs).
+//!
+//! The pre-pass runs only when no coefficients are carried over (the first evaluation of a
+//! run): afterwards the force loop accumulates the same sums ([`Sums::add`]) on the pairs it
+//! visits anyway and [`finish`] turns them into the coefficients of the next evaluation, which
+//! then applies coefficients one evaluation (half a symplectic step) old (docs/kgc.md §8.3).
 use super::interaction::{Input, NbData, Row, Soa, Worker, filter};
 use super::kernel::Kernel;
 use crate::kgc::blend;
@@ -37,14 +42,12 @@ fn coefficients_dim<K: Kernel, C: Correction, const TWO_D: bool>(
     thr: f32,
     out: &mut Vec<Coeffs32>,
 ) {
-    let Some(order) = C::ORDER else {
+    if !C::ENABLED {
         return;
-    };
+    }
     let npb = inp.npb;
     let nf = inp.pos.len() - npb;
     out.resize(nf, Coeffs32::default());
-    let axes = [true, !TWO_D, true];
-    let h = inp.c.h as f64;
     let fourh2 = 4.0 * inp.c.h * inp.c.h;
     let w0 = k.w(0.0) as f64;
     out.par_iter_mut()
@@ -72,31 +75,75 @@ fn coefficients_dim<K: Kernel, C: Correction, const TWO_D: bool>(
             let mut sb = Sums::default();
             a.rows::<C, TWO_D>(fluid, buf, &mut sf);
             a.rows::<C, TWO_D>(bound, buf, &mut sb);
-            let m = sf.moments(
-                inp.massfluid,
-                &sb,
-                inp.massbound,
-                (inp.massfluid * nb[i].inv_rho) as f64,
-                w0,
-            );
-            let co = Coeffs::new(&m, order, axes, h);
-            *c = co.to_f32(blend::factor(m.gamma, co.divisors(), axes));
+            *c = finish::<C>(inp, nb, i, &sf, &sb, w0);
         });
+}
+
+/// The coefficients of fluid particle `i` from its fluid sums `sf` and boundary sums `sb`
+/// (`w0` = W(0)): moments, corrected-gradient coefficients, free-surface blend.
+#[inline]
+pub(super) fn finish<C: Correction>(
+    inp: &Input,
+    nb: &[NbData],
+    i: usize,
+    sf: &Sums,
+    sb: &Sums,
+    w0: f64,
+) -> Coeffs32 {
+    let Some(order) = C::ORDER else {
+        return Coeffs32::default();
+    };
+    let axes = [true, !inp.two_d, true];
+    let m = sf.moments(
+        inp.massfluid,
+        sb,
+        inp.massbound,
+        (inp.massfluid * nb[i].inv_rho) as f64,
+        w0,
+    );
+    let co = Coeffs::new(&m, order, axes, inp.c.h as f64);
+    co.to_f32(blend::factor(m.gamma, co.divisors(), axes))
 }
 
 /// The moment sums of src/kgc/moments.rs in single precision, without the neighbour mass
 /// (applied once per kind of neighbour): Σ W/ρ_j, Σ W r/ρ_j, … over one kind.
 #[derive(Debug, Default, Clone, Copy)]
-struct Sums {
-    gamma: f32,
+pub(super) struct Sums {
+    pub(super) gamma: f32,
     g1: [f32; 3],
     zeta: [f32; 3],
-    beta: [f32; 3],
+    pub(super) beta: [f32; 3],
     d1: [f32; 3],
     psi: [f32; 3],
 }
 
 impl Sums {
+    /// Adds neighbour j: `vw` = W_ij/ρ_j, `vg` = ∇_i W_ij/ρ_j, `dx` = x_i − x_j (so
+    /// r_ji = −dx); `TWO_D` skips y.
+    #[inline(always)]
+    pub(super) fn add<C: Correction, const TWO_D: bool>(
+        &mut self,
+        vw: f32,
+        vg: [f32; 3],
+        dx: [f32; 3],
+    ) {
+        self.gamma += vw;
+        for a in [0, 1, 2] {
+            if TWO_D && a == 1 {
+                continue;
+            }
+            let (d, g) = (dx[a], vg[a]);
+            self.g1[a] -= vw * d;
+            self.beta[a] += g;
+            self.d1[a] -= g * d;
+            if C::SECOND {
+                let d2 = d * d;
+                self.zeta[a] += vw * d2;
+                self.psi[a] += g * d2;
+            }
+        }
+    }
+
     /// The moments of the fluid sums `self` (mass `mf`) and boundary sums `b` (mass `mb`),
     /// with the focal point (volume `v_i`, kernel `w0`).
     fn moments(&self, mf: f32, b: &Sums, mb: f32, v_i: f64, w0: f64) -> Moments {
@@ -159,26 +206,11 @@ impl<K: Kernel> Acc<'_, K> {
                     continue;
                 }
                 let r = r2.sqrt();
+                // W/ρ_j and ∇_i W/ρ_j = fac·dx/ρ_j.
                 let inv_rho = self.nb[j].inv_rho;
-                // W/ρ_j and fac/ρ_j; ∇_i W = fac·dx, r_ji = −dx.
-                let vw = self.k.w(r) * inv_rho;
                 let vf = self.k.fac(r) * inv_rho;
-                t.gamma += vw;
-                for a in [0, 1, 2] {
-                    if TWO_D && a == 1 {
-                        continue;
-                    }
-                    let d = dx[a];
-                    let vg = vf * d;
-                    t.g1[a] -= vw * d;
-                    t.beta[a] += vg;
-                    t.d1[a] -= vg * d;
-                    if C::SECOND {
-                        let d2 = d * d;
-                        t.zeta[a] += vw * d2;
-                        t.psi[a] += vg * d2;
-                    }
-                }
+                let vg = [vf * dx[0], vf * dx[1], vf * dx[2]];
+                t.add::<C, TWO_D>(self.k.w(r) * inv_rho, vg, dx);
             }
         }
         *s = t;
