@@ -158,10 +158,14 @@ fn dam_break(orders: &[i32]) {
     }
     for (kgc, v_max, rho_lo, rho_hi, lost_07, lost, nf0) in results {
         // A blow-up (the unlimited correction: 16 m/s within 0.03 s, 4 of 1250 fluid particles
-        // left at 1 s, the run stopped by the dt check soon after) shows as speeds of tens of
-        // m/s and most of the fluid excluded. The uncorrected run at this dp peaks at 11.2 m/s
-        // (the run-up jet at the far wall, 0.75 s); 15 m/s separates a jet from a blow-up.
-        assert!(v_max < 15.0, "kgc {kgc}: max speed {v_max}");
+        // left at 1 s, the run stopped by the dt check soon after; KGC 2: 70 m/s) shows as
+        // speeds of tens of m/s and most of the fluid excluded. The uncorrected run at this dp
+        // peaks at 11.2 m/s (the run-up jet at the far wall, 0.75 s). With KGC 1 the peak is
+        // one splash particle after the impact and depends on rounding: below 15 m/s with the
+        // p_i terms summed per pair, 16.8 m/s with the same coefficients and those terms
+        // summed once per particle (docs/kgc.md §8). 25 m/s separates a splash from a
+        // blow-up with that margin.
+        assert!(v_max < 25.0, "kgc {kgc}: max speed {v_max}");
         // Until the impact on the far wall (0.7 s) the flow is a gravity current on a floor:
         // at most 1% of the fluid may be excluded (the uncorrected run loses none).
         assert!(

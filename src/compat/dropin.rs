@@ -405,7 +405,13 @@ fn run_one(env: &Env, s: &Script, real: &[String]) -> Result<DropinRow> {
     let def = dst.join(s.def);
     let xml = std::fs::read_to_string(&def).map_err(|e| Error::io(&def, e))?;
     let xml = set_attr(&xml, "definition", "dp", &s.dp.to_string())?;
-    let xml = set_parameter(&xml, "TimeMax", &s.tmax.to_string())?;
+    let mut xml = set_parameter(&xml, "TimeMax", &s.tmax.to_string())?;
+    if xml.contains(r#"key="Boundary" value="2""#) {
+        // surge has no mDBC: the copy runs with DBC walls (said in the report's changes).
+        xml = set_parameter(&xml, "Boundary", "1")?;
+        row.changes
+            .push_str(", Boundary 2 (mDBC, not in surge) set to 1 (DBC)");
+    }
     crate::io::atomic::write_atomic(&def, xml.as_bytes())?;
     row.tools = tools_called(&text);
     row.missing = row

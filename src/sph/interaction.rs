@@ -6,8 +6,6 @@ use super::cells::{CellGrid, CellRanges, for_neighbour_rows};
 use super::kernel::Kernel;
 use super::physics::{Ddt, Pair, PairConsts, Viscosity};
 use crate::kgc::correction::Correction;
-use crate::kgc::gradient::Coeffs32;
-use super::kgc_pass::Sums;
 use rayon::prelude::*;
 
 /// Results of one force evaluation, per particle (same order as the particle arrays).
@@ -25,13 +23,6 @@ pub struct Forces {
     pub shift_ok: Vec<bool>,
     /// Laminar+SPS: τ̂ computed from this evaluation's strain (used by the next one).
     pub tau_new: Vec<[f32; 6]>,
-    /// Kernel-gradient correction coefficients of the fluid particles (index i − npb) from
-    /// the pre-pass (src/sph/kgc_pass.rs), when this evaluation had none carried over; empty
-    /// without KGC.
-    pub kgc: Vec<Coeffs32>,
-    /// The coefficients for the next evaluation, from this one's pair sums (index i − npb;
-    /// empty without KGC).
-    pub kgc_next: Vec<Coeffs32>,
     scratch: Scratch,
 }
 
@@ -59,9 +50,6 @@ pub struct Input<'a> {
     pub two_d: bool,
     /// Shifting mode (1 no bound, 2 no fixed, 3 full) when shifting is on.
     pub shift_mode: u8,
-    /// KGC coefficients carried over from the previous evaluation (`Forces::kgc_next`, per
-    /// particle, boundaries included); any other length (e.g. empty) runs the pre-pass.
-    pub kgc: &'a [Coeffs32],
 }
 
 /// What the pair loop reads of a neighbour, packed into one 32-byte record (one load instead of
@@ -72,7 +60,7 @@ pub struct NbData {
     vel: [f32; 3],
     rhop: f32,
     pub(super) inv_rho: f32,
-    p_rho: f32,
+    pub(super) p_rho: f32,
     tensile: f32,
     _pad: f32,
 }
@@ -109,6 +97,9 @@ pub(super) struct Worker {
     pub(super) fluid: Vec<Row>,
     pub(super) bound: Vec<Row>,
     pub(super) buf: Vec<u32>,
+    /// The pairs of one particle, kept between the loops of the corrected solver
+    /// (src/sph/kgc_pass.rs; empty without KGC).
+    pub(super) geo: Vec<Geo>,
 }
 
 impl Worker {
@@ -118,6 +109,7 @@ impl Worker {
             fluid: Vec::new(),
             bound: Vec::new(),
             buf: Vec::new(),
+            geo: Vec::new(),
         }
     }
 
@@ -199,19 +191,34 @@ pub(super) fn filter(pf: &Soa, row: &Row, q: [f32; 3], thr: f32, buf: &mut Vec<u
     n
 }
 
+/// One pair within 2h: its geometry and kernel values, everything of [`Pair`] that does not
+/// read the neighbour's state (the corrected solver keeps these between its loops).
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Geo {
+    pub(super) j: u32,
+    /// r_ij = r_i − r_j (f32, from the f64 positions) and r².
+    pub(super) dx: [f32; 3],
+    r2: f32,
+    /// W_ij (filled by the corrected solver only) and fac_ij (∇_i W_ij = fac·r_ij).
+    pub(super) w: f32,
+    pub(super) fac: f32,
+    /// Tensile factor (cubic kernel), 1/(r² + η²).
+    pub(super) tens: f32,
+    inv_r2eta: f32,
+}
+
+/// The pair of i (at `pi`) with neighbour j (at `pj` moved by the periodic image `shift`), or
+/// None beyond 2h or at r = 0. `WITH_W` also evaluates W_ij.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn make_pair<K: Kernel>(
+pub(super) fn pair_geo<K: Kernel, const WITH_W: bool>(
     k: &K,
     fourh2: f32,
     eta2: f32,
     pi: [f64; 3],
-    di: &NbData,
     pj: [f64; 3],
-    dj: &NbData,
     shift: [f64; 3],
-    mass_j: f32,
-) -> Option<(Pair, f32, f32)> {
+    j: u32,
+) -> Option<Geo> {
     // `shift` moves j to its periodic image next to i (zero without periodicity).
     let dx = [
         (pi[0] - (pj[0] + shift[0])) as f32,
@@ -236,25 +243,54 @@ fn make_pair<K: Kernel>(
     } else {
         (k.fac_inv(r, inv_r), 0.0)
     };
+    Some(Geo {
+        j,
+        dx,
+        r2,
+        w: if WITH_W { k.w(r) } else { 0.0 },
+        fac,
+        tens,
+        inv_r2eta,
+    })
+}
+
+/// The [`Pair`] of geometry `g` between i (`di`) and j (`dj`, mass `mass_j`).
+#[inline(always)]
+pub(super) fn pair_from(g: &Geo, di: &NbData, dj: &NbData, mass_j: f32) -> Pair {
+    let (dx, fac) = (g.dx, g.fac);
     let vi = di.vel;
     let vj = dj.vel;
     let dv = [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]];
-    Some((
-        Pair {
-            dx,
-            r2,
-            fr: [fac * dx[0], fac * dx[1], fac * dx[2]],
-            dv,
-            dot: dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2],
-            rho_i: di.rhop,
-            rho_j: dj.rhop,
-            inv_rho_j: dj.inv_rho,
-            inv_r2eta,
-            mass_j,
-        },
-        tens,
-        r,
-    ))
+    Pair {
+        dx,
+        r2: g.r2,
+        fr: [fac * dx[0], fac * dx[1], fac * dx[2]],
+        dv,
+        dot: dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2],
+        rho_i: di.rhop,
+        rho_j: dj.rhop,
+        inv_rho_j: dj.inv_rho,
+        inv_r2eta: g.inv_r2eta,
+        mass_j,
+    }
+}
+
+/// The pair and its tensile factor, or None beyond 2h or at r = 0.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn make_pair<K: Kernel>(
+    k: &K,
+    fourh2: f32,
+    eta2: f32,
+    pi: [f64; 3],
+    di: &NbData,
+    pj: [f64; 3],
+    dj: &NbData,
+    shift: [f64; 3],
+    mass_j: f32,
+) -> Option<(Pair, f32)> {
+    let g = pair_geo::<K, false>(k, fourh2, eta2, pi, pj, shift, 0)?;
+    Some((pair_from(&g, di, dj, mass_j), g.tens))
 }
 
 /// Tensile-correction term R_k = p_k/ρ_k² · (0.01 if p > 0 else −0.2) (cubic kernel).
@@ -265,8 +301,8 @@ pub fn tensile_r(p: f32, rho: f32) -> f32 {
 
 /// Sums of one fluid particle.
 #[derive(Clone, Copy)]
-struct Acc {
-    acc: [f32; 3],
+pub(super) struct Acc {
+    pub(super) acc: [f32; 3],
     ar: f32,
     vd: f32,
     ddt_sum: f32,
@@ -275,31 +311,57 @@ struct Acc {
     sdiv: f32,
     shift_ok: bool,
     strain: [f32; 6],
-    /// KGC moment sums over fluid and boundary neighbours (src/sph/kgc_pass.rs).
-    kgc_f: Sums,
-    kgc_b: Sums,
 }
 
 /// Per fluid particle results.
-type FluidOut = ([f32; 3], f32, f32, [f32; 3], f32, bool, [f32; 6], Coeffs32);
+type FluidOut = ([f32; 3], f32, f32, [f32; 3], f32, bool, [f32; 6]);
 
 /// Shared per-evaluation values of the fluid pass.
-struct Ctx<'a, K, V, D> {
-    k: K,
+pub(super) struct Ctx<'a, K, V, D> {
+    pub(super) k: K,
     visc: V,
     ddt: D,
-    inp: &'a Input<'a>,
-    pf: &'a Soa,
-    nb: &'a [NbData],
-    /// KGC coefficients of the fluid particles (empty without KGC).
-    kgc: &'a [Coeffs32],
+    pub(super) inp: &'a Input<'a>,
+    pub(super) pf: &'a Soa,
+    pub(super) nb: &'a [NbData],
     /// W(0), for the KGC moments' focal point.
-    w0: f64,
-    fourh2: f32,
-    thr: f32,
+    pub(super) w0: f64,
+    pub(super) fourh2: f32,
+    pub(super) thr: f32,
 }
 
-/// Sums of fluid particle `i` over the rows (fluid or boundary neighbours).
+/// What every pair term of fluid particle i reads about i and the kind of neighbour.
+#[derive(Clone, Copy)]
+pub(super) struct FocalI {
+    pub(super) di: NbData,
+    tau_i: [f32; 6],
+    pub(super) mass_j: f32,
+    visco: f32,
+}
+
+impl FocalI {
+    #[inline(always)]
+    pub(super) fn new<K, V: Viscosity, D, const BOUND: bool>(
+        cx: &Ctx<K, V, D>,
+        i: usize,
+    ) -> FocalI {
+        let inp = cx.inp;
+        let (mass_j, visco) = if BOUND {
+            (inp.massbound, inp.c.visco_bound)
+        } else {
+            (inp.massfluid, inp.c.visco_fluid)
+        };
+        FocalI {
+            di: cx.nb[i],
+            tau_i: if V::SPS { inp.tau[i] } else { [0.0; 6] },
+            mass_j,
+            visco,
+        }
+    }
+}
+
+/// Sums of fluid particle `i` over the rows (fluid or boundary neighbours), with the
+/// uncorrected gradient.
 #[inline(always)]
 fn fluid_rows<
     K: Kernel,
@@ -321,21 +383,9 @@ fn fluid_rows<
     let a = &mut acc;
     let inp = cx.inp;
     let (nb, pos) = (cx.nb, inp.pos);
-    let c = &inp.c;
-    let (mass_j, visco) = if BOUND {
-        (inp.massbound, c.visco_bound)
-    } else {
-        (inp.massfluid, c.visco_fluid)
-    };
+    let fi = FocalI::new::<K, V, D, BOUND>(cx, i);
     let pi = inp.pos[i];
-    let di = cx.nb[i];
     let pfi = [cx.pf.x[i], cx.pf.y[i], cx.pf.z[i]];
-    let tau_i = if V::SPS { inp.tau[i] } else { [0.0; 6] };
-    let kgc_i = if C::ENABLED {
-        cx.kgc[i - inp.npb]
-    } else {
-        Coeffs32::default()
-    };
     for row in rows {
         let q = [
             pfi[0] - row.shf[0],
@@ -348,99 +398,115 @@ fn fluid_rows<
         for &j in cand {
             let j = j as usize;
             let dj = &nb[j];
-            let Some((p, tens, r)) =
-                make_pair(&cx.k, cx.fourh2, c.eta2, pi, &di, pos[j], dj, sh, mass_j)
-            else {
+            let Some((p, tens)) = make_pair(
+                &cx.k, cx.fourh2, inp.c.eta2, pi, &fi.di, pos[j], dj, sh, fi.mass_j,
+            ) else {
                 continue;
             };
-            // The gradient of the pressure and continuity terms: ∇_i W_ij, or with KGC the
-            // blended corrected Gᵠ_ij = φ_i W̃'_ij + (1 − φ_i) ∇_i W_ij (docs/kgc.md §8).
-            let g = if C::ENABLED {
-                let w = cx.k.w(r);
-                // The moment sums of the next evaluation's coefficients.
-                let vg = [0, 1, 2].map(|k| p.fr[k] * p.inv_rho_j);
-                let s = if BOUND { &mut a.kgc_b } else { &mut a.kgc_f };
-                s.add::<C, false>(w * p.inv_rho_j, vg, p.dx);
-                kgc_i.weight(p.fr, w)
-            } else {
-                p.fr
-            };
-            let va = cx.visc.ace(c, visco, &p);
-            if C::ENABLED {
-                // φ (p_j − p_i) W̃' + (1 − φ)(p_i + p_j) ∇W, written as the consistent
-                // difference form with Gᵠ plus (1 − φ) of the symmetric form's free-surface
-                // term 2 p_i ∇W (docs/kgc.md §8). Only the p_j part is summed per pair: the
-                // p_i parts are p_i/ρ_i times sums of m_j Gᵠ/ρ_j and m_j ∇W/ρ_j, which are the
-                // moment sums, added after the loop ([`kgc_pi_terms`]).
-                let pm = -mass_j * dj.p_rho * di.inv_rho;
-                a.acc[0] += pm * g[0] + va[0];
-                a.acc[1] += pm * g[1] + va[1];
-                a.acc[2] += pm * g[2] + va[2];
-                if K::TENSILE {
-                    // The cubic kernel's tensile correction keeps the uncorrected gradient.
-                    let tm = -mass_j * tens * (di.tensile + dj.tensile);
-                    a.acc[0] += tm * p.fr[0];
-                    a.acc[1] += tm * p.fr[1];
-                    a.acc[2] += tm * p.fr[2];
-                }
-            } else {
-                // (p_i + p_j)/(ρ_i ρ_j) without a division.
-                let mut prs = di.p_rho * p.inv_rho_j + dj.p_rho * di.inv_rho;
-                if K::TENSILE {
-                    prs += tens * (di.tensile + dj.tensile);
-                }
-                let pm = -mass_j * prs;
-                a.acc[0] += pm * g[0] + va[0];
-                a.acc[1] += pm * g[1] + va[1];
-                a.acc[2] += pm * g[2] + va[2];
-            }
-            if V::SPS {
-                // Strain sums with V_j = m_j/ρ_j (§6.2), and the stress term
-                // m_j (τ̂_i + τ̂_j)·∇W (τ̂_j only for fluid neighbours).
-                let vol = -mass_j * p.inv_rho_j;
-                let (d, f) = (p.dv, p.fr);
-                let s = &mut a.strain;
-                s[0] += vol * d[0] * f[0];
-                s[1] += vol * (d[0] * f[1] + d[1] * f[0]);
-                s[2] += vol * (d[0] * f[2] + d[2] * f[0]);
-                s[3] += vol * d[1] * f[1];
-                s[4] += vol * (d[1] * f[2] + d[2] * f[1]);
-                s[5] += vol * d[2] * f[2];
-                let tj = if BOUND { [0.0; 6] } else { inp.tau[j] };
-                let t = [0, 1, 2, 3, 4, 5].map(|k| tau_i[k] + tj[k]);
-                a.acc[0] += mass_j * (t[0] * f[0] + t[1] * f[1] + t[2] * f[2]);
-                a.acc[1] += mass_j * (t[1] * f[0] + t[3] * f[1] + t[4] * f[2]);
-                a.acc[2] += mass_j * (t[2] * f[0] + t[4] * f[1] + t[5] * f[2]);
-            }
-            a.vd = a.vd.max(p.dot * p.inv_r2eta);
-            a.ar += mass_j
-                * (p.dv[0] * g[0] + p.dv[1] * g[1] + p.dv[2] * g[2])
-                * (p.rho_i * p.inv_rho_j);
-            if BOUND {
-                a.has_bound = true;
-            } else if D::ENABLED {
-                a.ddt_sum += if SERIES {
-                    cx.ddt.term_series(c, &p, p.dx[2])
-                } else {
-                    cx.ddt.term(c, &p, p.dx[2])
-                };
-            }
-            if SHIFT {
-                let vj = mass_j * p.inv_rho_j;
-                a.sg[0] += vj * p.fr[0];
-                a.sg[1] += vj * p.fr[1];
-                a.sg[2] += vj * p.fr[2];
-                a.sdiv -= vj * (p.dx[0] * p.fr[0] + p.dx[1] * p.fr[1] + p.dx[2] * p.fr[2]);
-                if BOUND
-                    && (inp.shift_mode == 1
-                        || (inp.shift_mode == 2 && inp.kind[j] == super::particles::FIXED))
-                {
-                    a.shift_ok = false;
-                }
-            }
+            pair_terms::<K, V, D, SHIFT, BOUND, SERIES, C>(cx, &fi, a, j, dj, &p, tens, p.fr);
         }
     }
     *acc_out = acc;
+}
+
+/// The terms of pair (i, j) added to i's sums `a`: momentum, continuity, viscous dt term,
+/// density diffusion, SPS stress and shifting sums. `g` is the gradient of the pressure and
+/// continuity terms: ∇_i W_ij (`p.fr`), or with KGC the blended corrected
+/// Gᵠ_ij = φ_i W̃'_ij + (1 − φ_i) ∇_i W_ij (docs/kgc.md §8).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(super) fn pair_terms<
+    K: Kernel,
+    V: Viscosity,
+    D: Ddt,
+    const SHIFT: bool,
+    const BOUND: bool,
+    const SERIES: bool,
+    C: Correction,
+>(
+    cx: &Ctx<K, V, D>,
+    fi: &FocalI,
+    a: &mut Acc,
+    j: usize,
+    dj: &NbData,
+    p: &Pair,
+    tens: f32,
+    g: [f32; 3],
+) {
+    let inp = cx.inp;
+    let c = &inp.c;
+    let (di, mass_j) = (&fi.di, fi.mass_j);
+    let va = cx.visc.ace(c, fi.visco, p);
+    if C::ENABLED {
+        // φ (p_j − p_i) W̃' + (1 − φ)(p_i + p_j) ∇W, written as the consistent difference
+        // form with Gᵠ plus (1 − φ) of the symmetric form's free-surface term 2 p_i ∇W
+        // (docs/kgc.md §8). Only the p_j part is summed per pair: the p_i parts are p_i/ρ_i
+        // times sums of m_j Gᵠ/ρ_j and m_j ∇W/ρ_j, which are the moment sums, added after the
+        // loop (src/sph/kgc_pass.rs, `pi_terms`).
+        let pm = -mass_j * dj.p_rho * di.inv_rho;
+        a.acc[0] += pm * g[0] + va[0];
+        a.acc[1] += pm * g[1] + va[1];
+        a.acc[2] += pm * g[2] + va[2];
+        if K::TENSILE {
+            // The cubic kernel's tensile correction keeps the uncorrected gradient.
+            let tm = -mass_j * tens * (di.tensile + dj.tensile);
+            a.acc[0] += tm * p.fr[0];
+            a.acc[1] += tm * p.fr[1];
+            a.acc[2] += tm * p.fr[2];
+        }
+    } else {
+        // (p_i + p_j)/(ρ_i ρ_j) without a division.
+        let mut prs = di.p_rho * p.inv_rho_j + dj.p_rho * di.inv_rho;
+        if K::TENSILE {
+            prs += tens * (di.tensile + dj.tensile);
+        }
+        let pm = -mass_j * prs;
+        a.acc[0] += pm * g[0] + va[0];
+        a.acc[1] += pm * g[1] + va[1];
+        a.acc[2] += pm * g[2] + va[2];
+    }
+    if V::SPS {
+        // Strain sums with V_j = m_j/ρ_j (§6.2), and the stress term
+        // m_j (τ̂_i + τ̂_j)·∇W (τ̂_j only for fluid neighbours).
+        let vol = -mass_j * p.inv_rho_j;
+        let (d, f) = (p.dv, p.fr);
+        let s = &mut a.strain;
+        s[0] += vol * d[0] * f[0];
+        s[1] += vol * (d[0] * f[1] + d[1] * f[0]);
+        s[2] += vol * (d[0] * f[2] + d[2] * f[0]);
+        s[3] += vol * d[1] * f[1];
+        s[4] += vol * (d[1] * f[2] + d[2] * f[1]);
+        s[5] += vol * d[2] * f[2];
+        let tj = if BOUND { [0.0; 6] } else { inp.tau[j] };
+        let t = [0, 1, 2, 3, 4, 5].map(|k| fi.tau_i[k] + tj[k]);
+        a.acc[0] += mass_j * (t[0] * f[0] + t[1] * f[1] + t[2] * f[2]);
+        a.acc[1] += mass_j * (t[1] * f[0] + t[3] * f[1] + t[4] * f[2]);
+        a.acc[2] += mass_j * (t[2] * f[0] + t[4] * f[1] + t[5] * f[2]);
+    }
+    a.vd = a.vd.max(p.dot * p.inv_r2eta);
+    a.ar += mass_j * (p.dv[0] * g[0] + p.dv[1] * g[1] + p.dv[2] * g[2]) * (p.rho_i * p.inv_rho_j);
+    if BOUND {
+        a.has_bound = true;
+    } else if D::ENABLED {
+        a.ddt_sum += if SERIES {
+            cx.ddt.term_series(c, p, p.dx[2])
+        } else {
+            cx.ddt.term(c, p, p.dx[2])
+        };
+    }
+    if SHIFT {
+        let vj = mass_j * p.inv_rho_j;
+        a.sg[0] += vj * p.fr[0];
+        a.sg[1] += vj * p.fr[1];
+        a.sg[2] += vj * p.fr[2];
+        a.sdiv -= vj * (p.dx[0] * p.fr[0] + p.dx[1] * p.fr[1] + p.dx[2] * p.fr[2]);
+        if BOUND
+            && (inp.shift_mode == 1
+                || (inp.shift_mode == 2 && inp.kind[j] == super::particles::FIXED))
+        {
+            a.shift_ok = false;
+        }
+    }
 }
 
 /// All sums of fluid particle `i`.
@@ -469,17 +535,15 @@ fn fluid_particle<
         sdiv: 0.0,
         shift_ok: true,
         strain: [0.0; 6],
-        kgc_f: Sums::default(),
-        kgc_b: Sums::default(),
     };
-    let Worker {
-        fluid, bound, buf, ..
-    } = w;
-    fluid_rows::<K, V, D, SHIFT, false, SERIES, C>(cx, i, fluid, buf, &mut a);
-    fluid_rows::<K, V, D, SHIFT, true, SERIES, C>(cx, i, bound, buf, &mut a);
     if C::ENABLED {
-        let k = &cx.kgc[i - inp.npb];
-        kgc_pi_terms(inp, k, cx.nb[i].p_rho, &a.kgc_f, &a.kgc_b, &mut a.acc);
+        super::kgc_pass::corrected_particle::<K, V, D, SHIFT, SERIES, C>(cx, w, i, &mut a);
+    } else {
+        let Worker {
+            fluid, bound, buf, ..
+        } = w;
+        fluid_rows::<K, V, D, SHIFT, false, SERIES, C>(cx, i, fluid, buf, &mut a);
+        fluid_rows::<K, V, D, SHIFT, true, SERIES, C>(cx, i, bound, buf, &mut a);
     }
     if D::ENABLED && !(D::BOUND_CANCELS && a.has_bound) {
         a.ar += a.ddt_sum;
@@ -492,26 +556,7 @@ fn fluid_particle<
     } else {
         [0.0; 6]
     };
-    let kgc_next = if C::ENABLED {
-        super::kgc_pass::finish::<C>(inp, cx.nb, i, &a.kgc_f, &a.kgc_b, cx.w0)
-    } else {
-        Coeffs32::default()
-    };
-    (a.acc, a.ar, a.vd, a.sg, a.sdiv, a.shift_ok, tau_new, kgc_next)
-}
-
-/// The p_i parts of the corrected pressure term of fluid particle i (docs/kgc.md §8), from its
-/// moment sums `sf` (fluid) and `sb` (boundary neighbours): with Gᵠ = ñ∘∇W + ã W and
-/// β_m = Σ_j m_j ∇_i W_ij/ρ_j, γ_m = Σ_j m_j W_ij/ρ_j,
-/// Σ_j m_j (p_i/(ρ_i ρ_j)) (Gᵠ_ij − 2(1 − φ) ∇_i W_ij) = (p_i/ρ_i) ((ñ − 2(1 − φ))∘β_m + ã γ_m).
-#[inline(always)]
-fn kgc_pi_terms(inp: &Input, k: &Coeffs32, p_rho_i: f32, sf: &Sums, sb: &Sums, acc: &mut [f32; 3]) {
-    let (mf, mb) = (inp.massfluid, inp.massbound);
-    let gamma = mf * sf.gamma + mb * sb.gamma;
-    for a in 0..3 {
-        let beta = mf * sf.beta[a] + mb * sb.beta[a];
-        acc[a] += p_rho_i * ((k.n[a] - 2.0 * k.sym) * beta + k.a[a] * gamma);
-    }
+    (a.acc, a.ar, a.vd, a.sg, a.sdiv, a.shift_ok, tau_new)
 }
 
 /// Computes the forces on every particle; with `C` enabled the pressure gradient and velocity
@@ -575,15 +620,6 @@ pub fn compute<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction
     let margin = 8.0 * f32::EPSILON as f64 * (ext as f64 + period);
     let reach = 2.0 * inp.c.h as f64 * (1.0 + 1e-4) + margin;
     let thr = (reach * reach) as f32;
-    // KGC: the coefficients carried over from the previous evaluation, or (first evaluation)
-    // those of the pre-pass.
-    let carried = C::ENABLED && inp.kgc.len() == np;
-    if C::ENABLED && !carried {
-        super::kgc_pass::coefficients::<K, C>(&k, inp, &scratch.pf, &scratch.nb, thr, &mut out.kgc);
-    }
-    if C::ENABLED {
-        out.kgc_next.resize(np - npb, Coeffs32::default());
-    }
     let w0 = k.w(0.0) as f64;
     let cx = Ctx {
         k,
@@ -592,7 +628,6 @@ pub fn compute<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction
         inp,
         pf: &scratch.pf,
         nb: &scratch.nb,
-        kgc: if carried { &inp.kgc[npb..] } else { &out.kgc[..] },
         w0,
         fourh2,
         thr,
@@ -652,7 +687,6 @@ pub fn compute<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction
         shift_div: &mut out.shift_div,
         shift_ok: &mut out.shift_ok,
         tau_new: &mut out.tau_new,
-        kgc_next: &mut out.kgc_next,
     };
     if D::ENABLED && super::physics::series_ok(&inp.c) {
         fluid_pass::<K, V, D, SHIFT, true, C>(&cx, outs);
@@ -671,8 +705,6 @@ struct FluidOuts<'o> {
     shift_div: &'o mut [f32],
     shift_ok: &'o mut [bool],
     tau_new: &'o mut [[f32; 6]],
-    /// Fluid index (empty without KGC).
-    kgc_next: &'o mut [Coeffs32],
 }
 
 /// The fluid pass; `SERIES` when [`super::physics::series_ok`] holds (no `powf` in the loop).
@@ -696,23 +728,7 @@ fn fluid_pass<
         vd: vd_f,
         ..
     } = o;
-    if !SHIFT && !V::SPS && C::ENABLED {
-        // Results written in place, with the next coefficients.
-        ace_f
-            .par_iter_mut()
-            .zip(ar_f.par_iter_mut())
-            .zip(vd_f.par_iter_mut())
-            .zip(o.kgc_next.par_iter_mut())
-            .enumerate()
-            .with_min_len(256)
-            .for_each_init(Worker::new, |w, (ii, (((acc, ar), vd), kn))| {
-                let (a, r, v, .., k) = fluid_particle::<K, V, D, SHIFT, SERIES, C>(cx, w, ii + npb);
-                *acc = a;
-                *ar = r;
-                *vd = v;
-                *kn = k;
-            });
-    } else if !SHIFT && !V::SPS {
+    if !SHIFT && !V::SPS {
         // Results written in place.
         ace_f
             .par_iter_mut()
@@ -735,10 +751,7 @@ fn fluid_pass<
                 fluid_particle::<K, V, D, SHIFT, SERIES, C>(cx, w, ii + npb)
             })
             .collect();
-        for (ii, (acc, r, v, g, div, ok, tau, kn)) in results.into_iter().enumerate() {
-            if C::ENABLED {
-                o.kgc_next[ii] = kn;
-            }
+        for (ii, (acc, r, v, g, div, ok, tau)) in results.into_iter().enumerate() {
             ace_f[ii] = acc;
             ar_f[ii] = r;
             vd_f[ii] = v;

@@ -1,88 +1,161 @@
-//! The kernel-gradient-correction pre-pass of a force evaluation (docs/kgc.md §8): for each
-//! fluid particle, the moment sums over its fluid and boundary neighbours (src/kgc/moments.rs,
-//! with V_j = m_j/ρ_j and the focal point's V_i W(0)), turned into the coefficients a_i, n_i
-//! the force loop applies to every pair, blended toward the uncorrected gradient where the
-//! support is truncated by a free surface (src/kgc/blend.rs). Same cell search and candidate filter as the force
-//! loop (src/sph/interaction.rs).
-//!
-//! The pre-pass runs only when no coefficients are carried over (the first evaluation of a
-//! run): afterwards the force loop accumulates the same sums ([`Sums::add`]) on the pairs it
-//! visits anyway and [`finish`] turns them into the coefficients of the next evaluation, which
-//! then applies coefficients one evaluation (half a symplectic step) old (docs/kgc.md §8.3).
-use super::interaction::{Input, NbData, Row, Soa, Worker, filter};
+//! The corrected solver's fluid particle (docs/kgc.md §8): the kernel-gradient correction of
+//! particle i needs only i's own moment sums, so each fluid particle runs three loops over its
+//! pairs, gathered once ([`gather`]: cell search, candidate filter, 2h test and kernel values,
+//! the same as the uncorrected force loop of src/sph/interaction.rs):
+//! 1. the moment sums over its fluid and boundary neighbours (src/kgc/moments.rs, with
+//!    V_j = m_j/ρ_j and the focal point's V_i W(0));
+//! 2. the coefficients a_i, n_i from them, blended toward the uncorrected gradient where the
+//!    support is truncated by a free surface (src/kgc/blend.rs) ([`finish`]);
+//! 3. the pair terms with the corrected gradient, and the p_i parts of the pressure term from
+//!    the sums ([`pi_terms`]).
+//! No barrier between particles and no second neighbour search: the pairs stay in the
+//! worker's buffer between the loops.
+use super::interaction::{Acc, Ctx, FocalI, Geo, Input, NbData, Row, Worker, filter, pair_from};
+use super::interaction::{pair_geo, pair_terms};
 use super::kernel::Kernel;
+use super::physics::{Ddt, Viscosity};
 use crate::kgc::blend;
 use crate::kgc::correction::Correction;
 use crate::kgc::gradient::{Coeffs, Coeffs32};
 use crate::kgc::moments::Moments;
-use rayon::prelude::*;
 
-/// Fills `out[i − npb]` with the coefficients of fluid particle i.
-pub(super) fn coefficients<K: Kernel, C: Correction>(
-    k: &K,
-    inp: &Input,
-    pf: &Soa,
-    nb: &[NbData],
-    thr: f32,
-    out: &mut Vec<Coeffs32>,
+/// All sums of fluid particle `i` with the corrected gradient, added to `a`.
+#[inline(always)]
+pub(super) fn corrected_particle<
+    K: Kernel,
+    V: Viscosity,
+    D: Ddt,
+    const SHIFT: bool,
+    const SERIES: bool,
+    C: Correction,
+>(
+    cx: &Ctx<K, V, D>,
+    w: &mut Worker,
+    i: usize,
+    a: &mut Acc,
 ) {
-    if inp.two_d {
-        coefficients_dim::<K, C, true>(k, inp, pf, nb, thr, out)
+    let Worker {
+        fluid,
+        bound,
+        buf,
+        geo,
+        ..
+    } = w;
+    let nfl = gather(cx, i, fluid, buf, geo, 0);
+    let n = gather(cx, i, bound, buf, geo, nfl);
+    let (pf, pb) = geo[..n].split_at(nfl);
+    let (sf, sb) = if cx.inp.two_d {
+        (sums::<C, true>(cx.nb, pf), sums::<C, true>(cx.nb, pb))
     } else {
-        coefficients_dim::<K, C, false>(k, inp, pf, nb, thr, out)
-    }
+        (sums::<C, false>(cx.nb, pf), sums::<C, false>(cx.nb, pb))
+    };
+    let k = finish::<C>(cx.inp, cx.nb, i, &sf, &sb, cx.w0);
+    pairs::<K, V, D, SHIFT, false, SERIES, C>(cx, i, pf, &k, a);
+    pairs::<K, V, D, SHIFT, true, SERIES, C>(cx, i, pb, &k, a);
+    pi_terms(cx.inp, &k, cx.nb[i].p_rho, &sf, &sb, &mut a.acc);
 }
 
-/// [`coefficients`] for 2D (x, z only) or 3D.
-fn coefficients_dim<K: Kernel, C: Correction, const TWO_D: bool>(
-    k: &K,
-    inp: &Input,
-    pf: &Soa,
-    nb: &[NbData],
-    thr: f32,
-    out: &mut Vec<Coeffs32>,
-) {
-    if !C::ENABLED {
-        return;
+/// Writes to `geo[start..]` the pairs of fluid particle `i` with the particles of `rows`
+/// (within 2h, r > 0), with W_ij, and returns the end of what it wrote (the buffer grows to
+/// hold every candidate, so the writes need no capacity check).
+#[inline(always)]
+fn gather<K: Kernel, V, D>(
+    cx: &Ctx<K, V, D>,
+    i: usize,
+    rows: &[Row],
+    buf: &mut Vec<u32>,
+    geo: &mut Vec<Geo>,
+    start: usize,
+) -> usize {
+    let inp = cx.inp;
+    let pi = inp.pos[i];
+    let pfi = [cx.pf.x[i], cx.pf.y[i], cx.pf.z[i]];
+    let mut end = start;
+    for row in rows {
+        let q = [
+            pfi[0] - row.shf[0],
+            pfi[1] - row.shf[1],
+            pfi[2] - row.shf[2],
+        ];
+        let n = filter(cx.pf, row, q, cx.thr, buf);
+        if geo.len() < end + n {
+            geo.resize(end + n, Geo::default());
+        }
+        let sh = row.sh;
+        for &j in &buf[..n] {
+            let pj = inp.pos[j as usize];
+            if let Some(g) = pair_geo::<K, true>(&cx.k, cx.fourh2, inp.c.eta2, pi, pj, sh, j) {
+                geo[end] = g;
+                end += 1;
+            }
+        }
     }
-    let npb = inp.npb;
-    let nf = inp.pos.len() - npb;
-    out.resize(nf, Coeffs32::default());
-    let fourh2 = 4.0 * inp.c.h * inp.c.h;
-    let w0 = k.w(0.0) as f64;
-    out.par_iter_mut()
-        .enumerate()
-        .with_min_len(256)
-        .for_each_init(Worker::new, |w, (ii, c)| {
-            let i = ii + npb;
-            w.set_cell(inp, inp.grid.coords(inp.pos[i]), true);
-            let Worker {
-                fluid, bound, buf, ..
-            } = w;
-            let pfi = [pf.x[i], pf.y[i], pf.z[i]];
-            let a = Acc {
-                k,
-                inp,
-                pf,
-                nb,
-                thr,
-                fourh2,
-                i,
-                pfi,
-            };
-            // The neighbour sums in f32 (like the force loop), per kind of neighbour mass.
-            let mut sf = Sums::default();
-            let mut sb = Sums::default();
-            a.rows::<C, TWO_D>(fluid, buf, &mut sf);
-            a.rows::<C, TWO_D>(bound, buf, &mut sb);
-            *c = finish::<C>(inp, nb, i, &sf, &sb, w0);
-        });
+    end
+}
+
+/// The moment sums over the pairs `geo` (one kind of neighbour); `TWO_D` skips y.
+#[inline(always)]
+fn sums<C: Correction, const TWO_D: bool>(nb: &[NbData], geo: &[Geo]) -> Sums {
+    let mut s = Sums::default();
+    for g in geo {
+        // W/ρ_j and ∇_i W/ρ_j = fac·dx/ρ_j.
+        let inv_rho = nb[g.j as usize].inv_rho;
+        let vf = g.fac * inv_rho;
+        let vg = [vf * g.dx[0], vf * g.dx[1], vf * g.dx[2]];
+        s.add::<C, TWO_D>(g.w * inv_rho, vg, g.dx);
+    }
+    s
+}
+
+/// The pair terms of fluid particle `i` over `geo` (fluid or boundary neighbours, `BOUND`)
+/// with the blended corrected gradient of coefficients `k`.
+#[inline(always)]
+fn pairs<
+    K: Kernel,
+    V: Viscosity,
+    D: Ddt,
+    const SHIFT: bool,
+    const BOUND: bool,
+    const SERIES: bool,
+    C: Correction,
+>(
+    cx: &Ctx<K, V, D>,
+    i: usize,
+    geo: &[Geo],
+    k: &Coeffs32,
+    acc_out: &mut Acc,
+) {
+    // The sums live in a local copy (kept in registers), written back once.
+    let mut acc = *acc_out;
+    let fi = FocalI::new::<K, V, D, BOUND>(cx, i);
+    for g in geo {
+        let j = g.j as usize;
+        let dj = &cx.nb[j];
+        let p = pair_from(g, &fi.di, dj, fi.mass_j);
+        let gk = k.weight(p.fr, g.w);
+        pair_terms::<K, V, D, SHIFT, BOUND, SERIES, C>(cx, &fi, &mut acc, j, dj, &p, g.tens, gk);
+    }
+    *acc_out = acc;
+}
+
+/// The p_i parts of the corrected pressure term of fluid particle i (docs/kgc.md §8), from its
+/// moment sums `sf` (fluid) and `sb` (boundary neighbours): with Gᵠ = ñ∘∇W + ã W and
+/// β_m = Σ_j m_j ∇_i W_ij/ρ_j, γ_m = Σ_j m_j W_ij/ρ_j,
+/// Σ_j m_j (p_i/(ρ_i ρ_j)) (Gᵠ_ij − 2(1 − φ) ∇_i W_ij) = (p_i/ρ_i) ((ñ − 2(1 − φ))∘β_m + ã γ_m).
+#[inline(always)]
+fn pi_terms(inp: &Input, k: &Coeffs32, p_rho_i: f32, sf: &Sums, sb: &Sums, acc: &mut [f32; 3]) {
+    let (mf, mb) = (inp.massfluid, inp.massbound);
+    let gamma = mf * sf.gamma + mb * sb.gamma;
+    for a in 0..3 {
+        let beta = mf * sf.beta[a] + mb * sb.beta[a];
+        acc[a] += p_rho_i * ((k.n[a] - 2.0 * k.sym) * beta + k.a[a] * gamma);
+    }
 }
 
 /// The coefficients of fluid particle `i` from its fluid sums `sf` and boundary sums `sb`
 /// (`w0` = W(0)): moments, corrected-gradient coefficients, free-surface blend.
 #[inline]
-pub(super) fn finish<C: Correction>(
+fn finish<C: Correction>(
     inp: &Input,
     nb: &[NbData],
     i: usize,
@@ -108,11 +181,11 @@ pub(super) fn finish<C: Correction>(
 /// The moment sums of src/kgc/moments.rs in single precision, without the neighbour mass
 /// (applied once per kind of neighbour): Σ W/ρ_j, Σ W r/ρ_j, … over one kind.
 #[derive(Debug, Default, Clone, Copy)]
-pub(super) struct Sums {
-    pub(super) gamma: f32,
+struct Sums {
+    gamma: f32,
     g1: [f32; 3],
     zeta: [f32; 3],
-    pub(super) beta: [f32; 3],
+    beta: [f32; 3],
     d1: [f32; 3],
     psi: [f32; 3],
 }
@@ -121,12 +194,7 @@ impl Sums {
     /// Adds neighbour j: `vw` = W_ij/ρ_j, `vg` = ∇_i W_ij/ρ_j, `dx` = x_i − x_j (so
     /// r_ji = −dx); `TWO_D` skips y.
     #[inline(always)]
-    pub(super) fn add<C: Correction, const TWO_D: bool>(
-        &mut self,
-        vw: f32,
-        vg: [f32; 3],
-        dx: [f32; 3],
-    ) {
+    fn add<C: Correction, const TWO_D: bool>(&mut self, vw: f32, vg: [f32; 3], dx: [f32; 3]) {
         self.gamma += vw;
         for a in [0, 1, 2] {
             if TWO_D && a == 1 {
@@ -158,61 +226,5 @@ impl Sums {
         m.d1 = mix3(self.d1, b.d1);
         m.psi = mix3(self.psi, b.psi);
         m
-    }
-}
-
-/// What the sums of one particle read.
-struct Acc<'a, K> {
-    k: &'a K,
-    inp: &'a Input<'a>,
-    pf: &'a Soa,
-    nb: &'a [NbData],
-    thr: f32,
-    fourh2: f32,
-    i: usize,
-    pfi: [f32; 3],
-}
-
-impl<K: Kernel> Acc<'_, K> {
-    /// Adds the neighbours of `rows` to `s` (y skipped in 2D).
-    #[inline(always)]
-    fn rows<C: Correction, const TWO_D: bool>(
-        &self,
-        rows: &[Row],
-        buf: &mut Vec<u32>,
-        s: &mut Sums,
-    ) {
-        let pi = self.inp.pos[self.i];
-        let mut t = *s;
-        for row in rows {
-            let q = [
-                self.pfi[0] - row.shf[0],
-                self.pfi[1] - row.shf[1],
-                self.pfi[2] - row.shf[2],
-            ];
-            let n = filter(self.pf, row, q, self.thr, buf);
-            let sh = row.sh;
-            for &j in &buf[..n] {
-                let j = j as usize;
-                let pj = self.inp.pos[j];
-                // Same pair test and f32 offsets as the force loop's make_pair.
-                let dx = [
-                    (pi[0] - (pj[0] + sh[0])) as f32,
-                    (pi[1] - (pj[1] + sh[1])) as f32,
-                    (pi[2] - (pj[2] + sh[2])) as f32,
-                ];
-                let r2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
-                if r2 > self.fourh2 || r2 < 1e-18 {
-                    continue;
-                }
-                let r = r2.sqrt();
-                // W/ρ_j and ∇_i W/ρ_j = fac·dx/ρ_j.
-                let inv_rho = self.nb[j].inv_rho;
-                let vf = self.k.fac(r) * inv_rho;
-                let vg = [vf * dx[0], vf * dx[1], vf * dx[2]];
-                t.add::<C, TWO_D>(self.k.w(r) * inv_rho, vg, dx);
-            }
-        }
-        *s = t;
     }
 }

@@ -39,6 +39,11 @@ impl Particles {
     /// Reorders every array by `perm` (new position i takes old particle perm[i]), within
     /// `[first, first + perm.len())`.
     pub fn permute(&mut self, first: usize, perm: &[u32], scratch: &mut Scratch) {
+        fn apply<T: Copy>(v: &mut [T], first: usize, perm: &[u32], tmp: &mut Vec<T>) {
+            tmp.clear();
+            tmp.extend(perm.iter().map(|&p| v[first + p as usize]));
+            v[first..first + perm.len()].copy_from_slice(tmp);
+        }
         apply(&mut self.idp, first, perm, &mut scratch.u32s);
         apply(&mut self.kind, first, perm, &mut scratch.u8s);
         apply(&mut self.pos, first, perm, &mut scratch.f64x3);
@@ -78,15 +83,6 @@ impl Particles {
         }
         self.npb -= removed_bound;
     }
-}
-
-/// Reorders `v[first..first + perm.len()]` by `perm` (new position i takes old element
-/// `first + perm[i]`), through the buffer `tmp`: the permutation of [`Particles::permute`], for
-/// per-particle state kept outside the store.
-pub fn apply<T: Copy>(v: &mut [T], first: usize, perm: &[u32], tmp: &mut Vec<T>) {
-    tmp.clear();
-    tmp.extend(perm.iter().map(|&p| v[first + p as usize]));
-    v[first..first + perm.len()].copy_from_slice(tmp);
 }
 
 /// Reusable buffers for [`Particles::permute`].

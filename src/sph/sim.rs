@@ -126,10 +126,6 @@ pub struct Sim<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction
     p_rho: Vec<f32>,
     tensile: Vec<f32>,
     forces: Forces,
-    /// KGC coefficients carried from one force evaluation to the next (per particle; empty
-    /// without KGC or when they must be recomputed by the pre-pass; src/sph/kgc_pass.rs).
-    kgc_lag: Vec<crate::kgc::gradient::Coeffs32>,
-    kgc_tmp: Vec<crate::kgc::gradient::Coeffs32>,
     motive: Vec<u8>,
     keys: Vec<u32>,
     perm: Vec<u32>,
@@ -247,8 +243,6 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
             p_rho: Vec::new(),
             tensile: Vec::new(),
             forces: Forces::default(),
-            kgc_lag: Vec::new(),
-            kgc_tmp: Vec::new(),
             motive: vec![0; n],
             keys: Vec::new(),
             perm: Vec::new(),
@@ -317,8 +311,6 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
                 .excluded
                 .take_marked(&self.p, &self.motive, &mut self.nout_total);
             self.p.retain(&keep);
-            // Recomputed by the next evaluation's pre-pass.
-            self.kgc_lag.clear();
             self.motive.clear();
             self.motive.resize(self.p.len(), 0);
         }
@@ -336,9 +328,6 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
             let r = CellRanges::build(&self.keys, ncells, first, &mut self.perm);
             let perm = std::mem::take(&mut self.perm);
             self.p.permute(first, &perm, &mut self.scratch);
-            if C::ENABLED && fluid && self.kgc_lag.len() == np {
-                super::particles::apply(&mut self.kgc_lag, first, &perm, &mut self.kgc_tmp);
-            }
             self.perm = perm;
             if fluid {
                 self.fluid_cells = r;
@@ -388,12 +377,6 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
             &mut forces,
         );
         self.forces = forces;
-        if C::ENABLED {
-            // The coefficients of the next evaluation (docs/kgc.md §8.3).
-            let npb = self.p.npb;
-            self.kgc_lag.resize(n, Default::default());
-            self.kgc_lag[npb..].copy_from_slice(&self.forces.kgc_next);
-        }
         if V::SPS {
             // τ̂ of this evaluation is used by the next one (§6.2).
             let npb = self.p.npb;
@@ -428,7 +411,6 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
             c: self.consts,
             two_d: self.phys.two_d,
             shift_mode: self.cfg.shifting,
-            kgc: &self.kgc_lag,
         }
     }
 

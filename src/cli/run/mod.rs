@@ -86,8 +86,10 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
     let run_code = run_logs::new_run_code();
     let app = app_name();
     // `-vres` / `-vr:eulerian` on GenCase's multi-zone VRes output: one Eulerian case first.
+    // Without either, a missing <case>.xml next to a <case>_vres00.xml selects it too, as
+    // DualSPHysics enables VRes when the zone files exist (spec §14).
     let vres_note = match (opts.vr, &opts.partbegin) {
-        (Some(true), None) => {
+        (Some(true) | None, None) => {
             crate::vr::zones::from_gencase_zones(&opts.casepath, opts.dbc, &date)?
         }
         _ => None,
