@@ -6,6 +6,8 @@
 //!   (docs/vr.md §5) carries per-particle `Mass`, used instead,
 //! * `Hvar` (`-vars:+h`): the per-particle smoothing length of a variable-resolution file
 //!   (its `Hvar` array), else the constant H of the case,
+//! * `Zone` (`-vars:+zone`, as in the VRes examples' scripts): the resolution level,
+//!   round(log2(H/Hvar)) in a variable-resolution file, 0 otherwise,
 //! * `Type` (§2.5 Idp thresholds), `Mk` (mk blocks),
 //! * `Vor` = ∇×v by the SPH estimate `ω_i = Σ_j V_j ∇_iW_ij × (v_j − v_i)` over the fluid
 //!   particles (Wendland kernel, h of the file),
@@ -36,6 +38,7 @@ pub enum Var {
     EnergyKin,
     EnergyPot,
     H,
+    Zone,
 }
 
 /// The PartVTK default list (§5.5).
@@ -51,8 +54,7 @@ pub const ALL_VARS: &[Var] = &[
     Var::Type,
     Var::Mk,
 ];
-const NAMES: &str =
-    "all, idp, vel, rhop, mass, vol, press, type, mk, ace, vor, energy, energykin, energypot, h";
+const NAMES: &str = "all, idp, vel, rhop, mass, vol, press, type, mk, ace, vor, energy, energykin, energypot, h, zone";
 
 impl Var {
     /// Array name in VTK files.
@@ -71,13 +73,14 @@ impl Var {
             Var::EnergyKin => "EnergyKin",
             Var::EnergyPot => "EnergyPot",
             Var::H => "Hvar",
+            Var::Zone => "Zone",
         }
     }
 
     /// Units in CSV headers.
     pub fn units(self) -> &'static str {
         match self {
-            Var::Idp | Var::Type | Var::Mk => "",
+            Var::Idp | Var::Type | Var::Mk | Var::Zone => "",
             Var::Vel => " [m/s]",
             Var::Rhop => " [kg/m^3]",
             Var::Mass => " [kg]",
@@ -117,6 +120,7 @@ pub fn parse_vars(list: &str, start: &[Var]) -> Result<Vec<Var>> {
             "energykin" => &[Var::EnergyKin],
             "energypot" => &[Var::EnergyPot],
             "h" | "hvar" => &[Var::H],
+            "zone" => &[Var::Zone],
             _ => {
                 return Err(Error::Usage(format!(
                     "-vars: unknown variable '{name}' (valid: {NAMES})"
@@ -253,6 +257,19 @@ pub fn compute(var: Var, s: &Snapshot, sel: &[u32], info: Option<&CaseInfo>) -> 
                 Column::F32(it().map(|_| h).collect())
             }
         },
+        Var::Zone => {
+            // The resolution level: 0 in a uniform file; in a variable-resolution one the
+            // halvings of h from the case's (coarse) H, round(log2(H/Hvar)) — the zone index of
+            // DualSPHysics's VRes for nested zones of dpratio 2.
+            let h0 = s.consts.h;
+            match per_particle(s, "Hvar")? {
+                Some(h) if h0 > 0.0 => Column::U32(
+                    it().map(|i| (h0 / h[i] as f64).log2().round().max(0.0) as u32)
+                        .collect(),
+                ),
+                _ => Column::U32(it().map(|_| 0).collect()),
+            }
+        }
         Var::Press => {
             let c = &s.consts;
             let (b, r0, g) = (c.b as f32, c.rhop0 as f32, c.gamma as f32);
