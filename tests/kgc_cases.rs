@@ -161,6 +161,10 @@ struct CavityError {
     max: f64,
     rms_u: f64,
     rms_v: f64,
+    /// Fluid particles excluded, and fluid particles outside the cavity (leaked through a
+    /// wall or the lid), at the end of the run.
+    lost: u64,
+    outside: usize,
 }
 
 /// Runs the cavity at Reynolds number `re` (100, 400 or 1000: ν = U L/Re) to `t_end` and
@@ -219,20 +223,31 @@ fn cavity(case: &Path, kgc: u8, re: usize, t_end: f64, t_avg: f64) -> CavityErro
         .collect();
     let rms = |e: &[f64]| (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt();
     let all: Vec<f64> = eu.iter().chain(&ev).copied().collect();
+    let p = sim.particles();
+    let outside = (p.npb..p.len())
+        .filter(|&i| {
+            let q = p.pos[i];
+            q[0] < 0.0 || q[0] > 1.0 || q[2] < 0.0 || q[2] > 1.0
+        })
+        .count();
     let out = CavityError {
         rms: rms(&all),
         max: all.iter().copied().fold(0.0, f64::max),
         rms_u: rms(&eu),
         rms_v: rms(&ev),
+        lost: sim.nout_total().iter().sum(),
+        outside,
     };
     eprintln!(
-        "cavity Re {re} dp {} kgc {kgc} t {t_end}: rms {:.4} (u {:.4}, v {:.4}), max {:.4}, {} steps",
+        "cavity Re {re} dp {} kgc {kgc} t {t_end}: rms {:.4} (u {:.4}, v {:.4}), max {:.4}, {} steps, {} fluid excluded, {} outside the cavity",
         phys.dp,
         out.rms,
         out.rms_u,
         out.rms_v,
         out.max,
-        sim.step()
+        sim.step(),
+        out.lost,
+        out.outside
     );
     for ((z, r), s) in tu.iter().zip(&su) {
         eprintln!(
@@ -325,17 +340,42 @@ fn cavity_quick(def: &str, kgc: u8) -> CavityError {
     cavity(&case, kgc, 100, t_end, 1.0)
 }
 
+/// Issue 6's acceptance for the cavity (docs/kgc.md §11.1): the uncorrected run against Ghia
+/// et al., and at the same dp (0.04) the KGC 1 error below it. One test, so that the
+/// uncorrected run is made once.
 #[test]
-fn lid_driven_cavity_re100_uncorrected_against_ghia() {
-    let e = cavity_quick("LidCavity2D_Def.xml", 0);
-    // Measured: rms 0.167 U, max 0.412 U (u 0.196, v 0.133 rms): the vortex is far too weak,
-    // because the sliding lid's DBC density ratchets up (1050 kg/m³ against 1009 at the
-    // fixed walls; DBC clamps ρ_b ≥ ρ0, so the density oscillation of lid particles sliding
-    // over the fluid lattice is rectified) and pushes the fluid 1.6 dp away from it (docs/
-    // kgc.md §11.1). The bounds only say the lid drives the cavity the right way: a fluid at
-    // rest scores rms 0.308 and max 0.841 against the same table points.
-    assert!(e.rms < 0.2, "rms {}", e.rms);
-    assert!(e.max < 0.5, "max {}", e.max);
+fn lid_driven_cavity_re100_kgc1_below_uncorrected() {
+    let e0 = cavity_quick("LidCavity2D_Def.xml", 0);
+    // Measured: rms 0.167 U, max 0.411 U (u 0.196, v 0.133 rms): the vortex is far too weak,
+    // because the sliding lid's DBC density ratchets up (about 1035-1045 kg/m³ against 1015
+    // at the fixed walls; DBC clamps ρ_b ≥ ρ0, so the density oscillation of lid particles
+    // sliding over the fluid lattice is rectified) and pushes the fluid 1.6 dp away from it
+    // (docs/kgc.md §11.1). The bounds only say the lid drives the cavity the right way: a
+    // fluid at rest scores rms 0.308 and max 0.841 against the same table points.
+    assert!(e0.rms < 0.2, "uncorrected rms {}", e0.rms);
+    assert!(e0.max < 0.5, "uncorrected max {}", e0.max);
+    let e1 = cavity_quick("LidCavity2D_Def.xml", 1);
+    // Measured: rms 0.130 U, max 0.310 U, no fluid particle lost or outside the cavity (the
+    // same DBC walls and lid, so the same ratchet: the gain is the corrected operators').
+    // The margin 0.02 U (measured difference 0.037 U) is 20 times the change of the
+    // uncorrected error between the averages over t = 3-4 s and 7-8 s (0.001), so the ordering
+    // is not a sampling accident.
+    assert!(
+        e1.rms < e0.rms - 0.02,
+        "kgc 1 rms {} vs uncorrected {}",
+        e1.rms,
+        e0.rms
+    );
+    assert!(
+        e1.max < e0.max,
+        "kgc 1 max {} vs uncorrected {}",
+        e1.max,
+        e0.max
+    );
+    // Before the symmetric pressure form (docs/kgc.md §11.1) fluid leaked through the lid at
+    // the downstream corner (2 particles by t = 1 s at this dp): none may.
+    assert_eq!((e1.lost, e1.outside), (0, 0), "kgc 1: fluid lost or leaked");
+    assert_eq!((e0.lost, e0.outside), (0, 0), "uncorrected: fluid lost or leaked");
 }
 
 fn couette_dbc(kgc: u8) {
@@ -429,20 +469,19 @@ fn poiseuille_half_channel_with_a_neumann_top_follows_the_series() {
     }
 }
 
-/// Issue 6's acceptance for the cavity: at equal dp the KGC error below the uncorrected one.
+/// The cavity with KGC 2 at the dp of [`lid_driven_cavity_re100_kgc1_below_uncorrected`].
 #[test]
-#[ignore = "fails: KGC 1 and 2 with DBC walls blow up in the cavity (dp 0.025: KGC 1 loses 23 fluid particles by density by t = 0.5 s and 1505 of 1521 by t = 2 s, KGC 2 1513 by t = 0.4 s; docs/kgc.md §11.1)"]
-fn lid_driven_cavity_re100_kgc_below_uncorrected() {
+#[ignore = "fails: with KGC 2 one fluid particle leaks through the lid by t = 1 s at dp 0.04 and the kinetic energy grows 2.7-fold from t = 1 s to 2 s (KGC 1: halves): its rms 0.117 U is not that of a sound flow (docs/kgc.md §11.1)"]
+fn lid_driven_cavity_re100_kgc2_below_uncorrected() {
     let e0 = cavity_quick("LidCavity2D_Def.xml", 0);
-    for kgc in [1, 2] {
-        let e = cavity_quick("LidCavity2D_Def.xml", kgc);
-        assert!(
-            e.rms < e0.rms,
-            "kgc {kgc}: rms {} vs uncorrected {}",
-            e.rms,
-            e0.rms
-        );
-    }
+    let e = cavity_quick("LidCavity2D_Def.xml", 2);
+    assert_eq!((e.lost, e.outside), (0, 0), "kgc 2: fluid lost or leaked");
+    assert!(
+        e.rms < e0.rms,
+        "kgc 2: rms {} vs uncorrected {}",
+        e.rms,
+        e0.rms
+    );
 }
 
 /// The convergence study of the talk at Re 400 (dp 0.01, 0.007, 0.005; hours of run time: for
@@ -475,3 +514,189 @@ fn lid_driven_cavity_re100_neumann_walls() {
     let e = cavity_quick("LidCavity2D_Neumann_Def.xml", 1);
     assert!(e.rms < 0.2, "rms {}", e.rms);
 }
+
+/// Region of a fluid particle in the unit cavity: the wall bands are 2h wide, a corner is in
+/// two bands.
+fn cavity_region(q: [f64; 3], band: f64) -> &'static str {
+    let (x, z) = (q[0], q[2]);
+    let (l, r, b, t) = (x < band, x > 1.0 - band, z < band, z > 1.0 - band);
+    match (l, r, b, t) {
+        (true, _, _, true) => "TL",
+        (_, true, _, true) => "TR",
+        (true, _, true, _) => "BL",
+        (_, true, true, _) => "BR",
+        (_, _, _, true) => "lid",
+        (true, ..) => "left",
+        (_, true, ..) => "right",
+        (_, _, true, _) => "bottom",
+        _ => "inside",
+    }
+}
+
+/// Diagnostic of the cavity run (docs/kgc.md §11.1): per interval, density and speed by region,
+/// the boundary densities and the excluded particles. `SURGE_DIAG_KGC` (default 1),
+/// `SURGE_CAVITY_DP` (0.04), `SURGE_DIAG_T` (1 s), `SURGE_DIAG_DT` (0.05 s).
+#[test]
+#[ignore = "diagnostic output, no assertion"]
+fn cavity_diagnostic() {
+    let kgc = env_f64("SURGE_DIAG_KGC", 1.0) as u8;
+    let dp = env_f64("SURGE_CAVITY_DP", 0.04);
+    let t_end = env_f64("SURGE_DIAG_T", 1.0);
+    let dt_out = env_f64("SURGE_DIAG_DT", 0.05);
+    let tmp = tempfile::tempdir().unwrap();
+    let case = gencase(&xml_case("LidCavity2D_Def.xml"), tmp.path(), "Cavity", dp);
+    let (mut sim, phys) = simulation(
+        &case,
+        Options {
+            kgc,
+            visco: Some(0.01),
+        },
+    );
+    let band = 2.0 * phys.h as f64;
+    let names = [
+        "inside", "lid", "left", "right", "bottom", "TL", "TR", "BL", "BR",
+    ];
+    let mut t = 0.0;
+    while t < t_end {
+        t += dt_out;
+        while sim.time() < t {
+            if let Err(e) = sim.advance() {
+                eprintln!("stopped: {e}");
+                return;
+            }
+        }
+        let ex = sim.take_excluded();
+        let p = sim.particles();
+        let mut st: Vec<(usize, f32, f32, f64, f32, f32)> =
+            vec![(0, f32::MAX, f32::MIN, 0.0, 0.0, 0.0); names.len()];
+        let mut ekin = 0.0;
+        let outside = (p.npb..p.len())
+            .filter(|&i| {
+                let q = p.pos[i];
+                q[0] < 0.0 || q[0] > 1.0 || q[2] < 0.0 || q[2] > 1.0
+            })
+            .count();
+        eprintln!("   fluid outside the cavity: {outside}");
+        for i in p.npb..p.len() {
+            let reg = cavity_region(p.pos[i], band);
+            let k = names.iter().position(|&n| n == reg).unwrap();
+            let v = p.vel[i];
+            let sp = (v[0] * v[0] + v[2] * v[2]).sqrt();
+            ekin += 0.5 * (sp * sp) as f64;
+            let s = &mut st[k];
+            s.0 += 1;
+            s.1 = s.1.min(p.rhop[i]);
+            s.2 = s.2.max(p.rhop[i]);
+            s.3 += p.rhop[i] as f64;
+            s.4 = s.4.max(sp);
+            // Distance of the closest approach to a wall, in dp (min over the region).
+            let q = p.pos[i];
+            let d = q[0].min(1.0 - q[0]).min(q[2]).min(1.0 - q[2]) / dp;
+            s.5 = if s.0 == 1 { d as f32 } else { s.5.min(d as f32) };
+        }
+        let (mut lid, mut wall) = ((0usize, 0.0f64, f32::MIN), (0usize, 0.0f64, f32::MIN));
+        for i in 0..p.npb {
+            let q = p.pos[i];
+            if q[0] < -band || q[0] > 1.0 + band {
+                continue;
+            }
+            let inner = q[0].abs() < 0.5 * dp
+                || (q[0] - 1.0).abs() < 0.5 * dp
+                || q[2].abs() < 0.5 * dp
+                || (q[2] - 1.0).abs() < 0.5 * dp;
+            if !inner {
+                continue;
+            }
+            let s = if p.kind[i] == surge::sph::particles::MOVING {
+                &mut lid
+            } else {
+                &mut wall
+            };
+            s.0 += 1;
+            s.1 += p.rhop[i] as f64;
+            s.2 = s.2.max(p.rhop[i]);
+        }
+        eprintln!(
+            "t {:.3} step {} nfluid {} out {:?} ekin {:.4} | inner rows: lid rho mean {:.2} max {:.2}, fixed mean {:.2} max {:.2}",
+            sim.time(),
+            sim.step(),
+            p.nfluid(),
+            sim.nout_total(),
+            ekin * phys.massfluid as f64 / 1000.0,
+            lid.1 / lid.0.max(1) as f64,
+            lid.2,
+            wall.1 / wall.0.max(1) as f64,
+            wall.2
+        );
+        // Disorder: the smallest fluid pair distance (in dp) and the largest |Σ_j V_j ∇W_ij| h
+        // over the fluid (all neighbours, walls included; 0 on a full lattice).
+        let kern = Wendland::new(phys.h, phys.two_d);
+        let (mut dmin, mut bmax, mut bwhere) = (f64::MAX, 0.0f64, [0.0; 3]);
+        let near: Vec<usize> = (0..p.len())
+            .filter(|&i| {
+                let q = p.pos[i];
+                q[0] > -band && q[0] < 1.0 + band && q[2] > -band && q[2] < 1.0 + band
+            })
+            .collect();
+        for &i in near.iter().filter(|&&i| i >= p.npb) {
+            let mut b = [0.0f64; 2];
+            for &j in &near {
+                if j == i {
+                    continue;
+                }
+                let d = [p.pos[i][0] - p.pos[j][0], p.pos[i][2] - p.pos[j][2]];
+                let r = (d[0] * d[0] + d[1] * d[1]).sqrt();
+                if j >= p.npb {
+                    dmin = dmin.min(r / dp);
+                }
+                if r >= band {
+                    continue;
+                }
+                let m = if j < p.npb { phys.massbound } else { phys.massfluid };
+                let f = m as f64 / p.rhop[j] as f64 * kern.fac(r as f32) as f64;
+                b[0] += f * d[0];
+                b[1] += f * d[1];
+            }
+            let bm = (b[0] * b[0] + b[1] * b[1]).sqrt() * phys.h as f64;
+            if bm > bmax {
+                bmax = bm;
+                bwhere = p.pos[i];
+            }
+        }
+        eprintln!(
+            "   disorder: min fluid pair distance {dmin:.3} dp, max |beta| h {bmax:.3} at ({:.3}, {:.3}) [{}]",
+            bwhere[0],
+            bwhere[2],
+            cavity_region(bwhere, band)
+        );
+        for (k, s) in st.iter().enumerate() {
+            if s.0 > 0 {
+                eprintln!(
+                    "   {:>6}: n {:4} rho {:7.2} .. {:7.2} mean {:7.2}  |v|max {:.3}  closest wall {:.2} dp",
+                    names[k],
+                    s.0,
+                    s.1,
+                    s.2,
+                    s.3 / s.0 as f64,
+                    s.4,
+                    s.5
+                );
+            }
+        }
+        for i in 0..ex.len().min(8) {
+            let q = ex.pos[i];
+            eprintln!(
+                "   out idp {} motive {} at ({:.4}, {:.4}) [{}] rho {:.1} vel ({:.3}, {:.3})",
+                ex.idp[i],
+                ex.motive[i],
+                q[0],
+                q[2],
+                cavity_region(q, band),
+                ex.rhop[i],
+                ex.vel[i][0],
+                ex.vel[i][2]
+            );
+        }
+    }
+}
+

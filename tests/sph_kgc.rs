@@ -171,7 +171,8 @@ fn dam_break(orders: &[i32]) {
         // After the impact the corrected solver excludes particles by density (RhopOut
         // 700/1300) where fluid is driven into the DBC wall during the run-up and the
         // overturning (docs/kgc.md §10; the uncorrected run loses 9, by position): 5% bounds
-        // the measured 4.3% (kgc 1) and catches a failing limiter (90% lost).
+        // the measured 2.0% (kgc 1; 4.3% with the difference form used before) and catches a
+        // failing limiter (90% lost).
         assert!(
             lost * 20 <= nf0,
             "kgc {kgc}: {lost} of {nf0} excluded by {t_end} s"
@@ -241,13 +242,13 @@ fn check_hydrostatic(kgc: i32) {
     eprintln!("kgc {kgc}: worst pressure error {e:.4} of rho0 g H, rms speed {v:.4} m/s");
     // At least as good as the uncorrected solver (its own bound is 4%,
     // tests/sph_hydrostatic.rs), with 0.2% of rho0 g H for the different summation. Measured:
-    // uncorrected 0.0283, kgc 1 0.0204.
+    // uncorrected 0.0283, kgc 1 0.0191.
     assert!(
         e < e0 + 0.002,
         "kgc {kgc}: pressure error {e} vs uncorrected {e0}"
     );
     // Spurious currents: 5% of sqrt(g H), as for the uncorrected solver (measured 0.146 m/s
-    // uncorrected, 0.116 m/s kgc 1).
+    // uncorrected, 0.111 m/s kgc 1).
     assert!(
         v < 0.05 * (9.81f64 * 15.0).sqrt(),
         "kgc {kgc}: rms speed {v}"

@@ -6,17 +6,20 @@
      The no-slip planes are the inner wall rows: x = 0, x = 1, z = 0 (fixed, mk 0) and z = 1
      (the lid, mk 10). Fluid particles fill the lattice strictly inside (x, z in (0, 1)).
 
+     The walls and the lid are 0.15 m thick, so that they cover the kernel support 2h of the
+     fluid next to them for dp <= 0.053 (DBC needs that depth: with 0.05 m walls at dp 0.04,
+     two rows, fluid was pushed through the lid with KGC, docs/kgc.md 11.1).
      The lid is a DualSPHysics moving boundary (mvrect at 1 m/s) that slides along itself: a
      strip of wall rows from x = -0.15 - U*TimeMax to 1.15, so that over the whole run it covers
-     the top of the cavity and the kernel support beyond both corners (2h < 0.1 m for
-     dp <= 0.03). The wall geometry the fluid sees never changes; the lid particles carry the
+     the top of the cavity and the kernel support beyond both corners (2h < 0.15 m for
+     dp <= 0.053). The wall geometry the fluid sees never changes; the lid particles carry the
      lid velocity into the viscous term and the continuity equation, and the case runs
      unchanged in DualSPHysics. The domain is widened
      by U*TimeMax in x so that the lid stays inside it. Lid particles away from the cavity
      have no fluid neighbours and cost only the cell search.
      Measured drawback (docs/kgc.md §11.1): with DBC the sliding lid's density ratchets up
      (1050 kg/m^3 against 1009 at the fixed walls) and pushes the fluid away from it, so the
-     vortex stays far too weak (0.17 U rms off Ghia at dp 0.04).
+     vortex stays far too weak (0.17 U rms off Ghia at dp 0.04; KGC 1: 0.13 U).
 
      The lid length is tied to TimeMax: for a longer run lengthen the lid strip (point x and
      size x of the mk 10 box) and posmax x by U*(extra time).
@@ -57,24 +60,24 @@
                     <setmkbound mk="0" />
                     <drawbox comment="bottom">
                         <boxfill>solid</boxfill>
-                        <point x="-0.05" y="-1" z="-0.05" />
-                        <size x="1.1" y="2" z="0.05" />
+                        <point x="-0.15" y="-1" z="-0.15" />
+                        <size x="1.3" y="2" z="0.15" />
                     </drawbox>
                     <drawbox comment="left">
                         <boxfill>solid</boxfill>
-                        <point x="-0.05" y="-1" z="0.0005" />
-                        <size x="0.05" y="2" z="0.999" />
+                        <point x="-0.15" y="-1" z="0.0005" />
+                        <size x="0.15" y="2" z="0.999" />
                     </drawbox>
                     <drawbox comment="right">
                         <boxfill>solid</boxfill>
                         <point x="1" y="-1" z="0.0005" />
-                        <size x="0.05" y="2" z="0.999" />
+                        <size x="0.15" y="2" z="0.999" />
                     </drawbox>
                     <setmkbound mk="10" />
                     <drawbox comment="lid: x from -0.15 - U*TimeMax to 1.15">
                         <boxfill>solid</boxfill>
                         <point x="-30.15" y="-1" z="1" />
-                        <size x="31.3" y="2" z="0.05" />
+                        <size x="31.3" y="2" z="0.15" />
                     </drawbox>
                 </mainlist>
             </commands>

@@ -68,25 +68,21 @@ impl Coeffs {
 
     /// The coefficients packed in single precision for the solver's pair loop, blended with
     /// the uncorrected gradient by `phi` ∈ [0, 1] (src/kgc/blend.rs): the loop's weight is
-    /// then φ W̃'_ij + (1 − φ) ∇_i W_ij, and `sym` = 1 − φ the share of the symmetric pressure
-    /// term. `phi` = 1 gives the corrected gradient exactly.
+    /// then φ W̃'_ij + (1 − φ) ∇_i W_ij. `phi` = 1 gives the corrected gradient exactly.
     pub fn to_f32(&self, phi: f64) -> Coeffs32 {
         Coeffs32 {
             a: [0, 1, 2].map(|k| (phi * self.n[k] * self.a[k]) as f32),
             n: [0, 1, 2].map(|k| (1.0 + phi * (self.n[k] - 1.0)) as f32),
-            sym: (1.0 - phi) as f32,
         }
     }
 }
 
 /// [`Coeffs`] as the force loop reads them, blended (see [`Coeffs::to_f32`]): the weight is
-/// nᵅ ∇ᵅW + aᵅ W (the focal weight is not needed in difference form).
+/// nᵅ ∇ᵅW + aᵅ W (the focal weight is not needed: the loop sums over j ≠ i).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Coeffs32 {
     pub a: [f32; 3],
     pub n: [f32; 3],
-    /// 1 − φ: the share of the uncorrected symmetric pressure term (docs/kgc.md §8).
-    pub sym: f32,
 }
 
 impl Coeffs32 {

@@ -349,19 +349,19 @@ fn fluid_rows<
             };
             let va = cx.visc.ace(c, visco, &p);
             if C::ENABLED {
-                // φ (p_j − p_i) W̃' + (1 − φ)(p_i + p_j) ∇W, written as the consistent
-                // difference form with Gᵠ plus (1 − φ) of the symmetric form's free-surface
-                // term 2 p_i ∇W (docs/kgc.md §8).
-                let prs = dj.p_rho * di.inv_rho - di.p_rho * p.inv_rho_j;
-                let mut sym = 2.0 * kgc_i.sym * di.p_rho * p.inv_rho_j;
-                if K::TENSILE {
-                    // The cubic kernel's tensile correction keeps the uncorrected gradient.
-                    sym += tens * (di.tensile + dj.tensile);
-                }
-                let (pm, sm) = (-mass_j * prs, -mass_j * sym);
-                a.acc[0] += pm * g[0] + sm * p.fr[0] + va[0];
-                a.acc[1] += pm * g[1] + sm * p.fr[1] + va[1];
-                a.acc[2] += pm * g[2] + sm * p.fr[2] + va[2];
+                // The symmetric form (p_i + p_j) Gᵠ_ij with the blended corrected gradient:
+                // the consistent difference form plus its particle-regularising and wall-
+                // repelling term 2 p_i Σ_j V_j Gᵠ_ij (docs/kgc.md §8, §11.1).
+                let pm = -mass_j * (di.p_rho * p.inv_rho_j + dj.p_rho * di.inv_rho);
+                // The cubic kernel's tensile correction keeps the uncorrected gradient.
+                let tm = if K::TENSILE {
+                    -mass_j * tens * (di.tensile + dj.tensile)
+                } else {
+                    0.0
+                };
+                a.acc[0] += pm * g[0] + tm * p.fr[0] + va[0];
+                a.acc[1] += pm * g[1] + tm * p.fr[1] + va[1];
+                a.acc[2] += pm * g[2] + tm * p.fr[2] + va[2];
             } else {
                 // (p_i + p_j)/(ρ_i ρ_j) without a division.
                 let mut prs = di.p_rho * p.inv_rho_j + dj.p_rho * di.inv_rho;
