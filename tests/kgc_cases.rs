@@ -375,7 +375,11 @@ fn lid_driven_cavity_re100_kgc1_below_uncorrected() {
     // Before the symmetric pressure form (docs/kgc.md §11.1) fluid leaked through the lid at
     // the downstream corner (2 particles by t = 1 s at this dp): none may.
     assert_eq!((e1.lost, e1.outside), (0, 0), "kgc 1: fluid lost or leaked");
-    assert_eq!((e0.lost, e0.outside), (0, 0), "uncorrected: fluid lost or leaked");
+    assert_eq!(
+        (e0.lost, e0.outside),
+        (0, 0),
+        "uncorrected: fluid lost or leaked"
+    );
 }
 
 fn couette_dbc(kgc: u8) {
@@ -592,7 +596,11 @@ fn cavity_diagnostic() {
             // Distance of the closest approach to a wall, in dp (min over the region).
             let q = p.pos[i];
             let d = q[0].min(1.0 - q[0]).min(q[2]).min(1.0 - q[2]) / dp;
-            s.5 = if s.0 == 1 { d as f32 } else { s.5.min(d as f32) };
+            s.5 = if s.0 == 1 {
+                d as f32
+            } else {
+                s.5.min(d as f32)
+            };
         }
         let (mut lid, mut wall) = ((0usize, 0.0f64, f32::MIN), (0usize, 0.0f64, f32::MIN));
         for i in 0..p.npb {
@@ -652,7 +660,11 @@ fn cavity_diagnostic() {
                 if r >= band {
                     continue;
                 }
-                let m = if j < p.npb { phys.massbound } else { phys.massfluid };
+                let m = if j < p.npb {
+                    phys.massbound
+                } else {
+                    phys.massfluid
+                };
                 let f = m as f64 / p.rhop[j] as f64 * kern.fac(r as f32) as f64;
                 b[0] += f * d[0];
                 b[1] += f * d[1];
@@ -699,4 +711,3 @@ fn cavity_diagnostic() {
         }
     }
 }
-
