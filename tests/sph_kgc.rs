@@ -171,7 +171,7 @@ fn dam_break(orders: &[i32]) {
         // After the impact the corrected solver excludes particles by density (RhopOut
         // 700/1300) where fluid is driven into the DBC wall during the run-up and the
         // overturning (docs/kgc.md §10; the uncorrected run loses 9, by position): 5% bounds
-        // the measured 2.0% (kgc 1; 4.3% with the difference form used before) and catches a
+        // the measured 3.1% (kgc 1; 4.3% with the difference form used before) and catches a
         // failing limiter (90% lost).
         assert!(
             lost * 20 <= nf0,
