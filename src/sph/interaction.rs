@@ -510,9 +510,9 @@ fn fluid_particle<
 fn kgc_pi_terms(inp: &Input, k: &Coeffs32, p_rho_i: f32, sf: &Sums, sb: &Sums, acc: &mut [f32; 3]) {
     let (mf, mb) = (inp.massfluid, inp.massbound);
     let gamma = mf * sf.gamma + mb * sb.gamma;
-    for a in 0..3 {
+    for (a, acc_a) in acc.iter_mut().enumerate() {
         let beta = mf * sf.beta[a] + mb * sb.beta[a];
-        acc[a] -= p_rho_i * (k.n[a] * beta + k.a[a] * gamma);
+        *acc_a -= p_rho_i * (k.n[a] * beta + k.a[a] * gamma);
     }
 }
 
