@@ -438,11 +438,11 @@ pub(super) fn pair_terms<
     let (di, mass_j) = (&fi.di, fi.mass_j);
     let va = cx.visc.ace(c, fi.visco, p);
     if C::ENABLED {
-        // φ (p_j − p_i) W̃' + (1 − φ)(p_i + p_j) ∇W, written as the consistent difference
-        // form with Gᵠ plus (1 − φ) of the symmetric form's free-surface term 2 p_i ∇W
-        // (docs/kgc.md §8). Only the p_j part is summed per pair: the p_i parts are p_i/ρ_i
-        // times sums of m_j Gᵠ/ρ_j and m_j ∇W/ρ_j, which are the moment sums, added after the
-        // loop (src/sph/kgc_pass.rs, `pi_terms`).
+        // The symmetric form (p_i + p_j) Gᵠ_ij with the blended corrected gradient: the
+        // consistent difference form plus its particle-regularising and wall-repelling term
+        // 2 p_i Σ_j V_j Gᵠ_ij (docs/kgc.md §8, §11.1). Only the p_j part is summed per pair:
+        // the p_i part is p_i/ρ_i times the sums of m_j Gᵠ/ρ_j, which are the moment sums,
+        // added after the loop (src/sph/kgc_pass.rs, `pi_terms`).
         let pm = -mass_j * dj.p_rho * di.inv_rho;
         a.acc[0] += pm * g[0] + va[0];
         a.acc[1] += pm * g[1] + va[1];

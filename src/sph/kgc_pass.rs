@@ -8,6 +8,7 @@
 //!    support is truncated by a free surface (src/kgc/blend.rs) ([`finish`]);
 //! 3. the pair terms with the corrected gradient, and the p_i parts of the pressure term from
 //!    the sums ([`pi_terms`]).
+//!
 //! No barrier between particles and no second neighbour search: the pairs stay in the
 //! worker's buffer between the loops.
 use super::interaction::{Acc, Ctx, FocalI, Geo, Input, NbData, Row, Worker, filter, pair_from};
@@ -138,17 +139,17 @@ fn pairs<
     *acc_out = acc;
 }
 
-/// The p_i parts of the corrected pressure term of fluid particle i (docs/kgc.md §8), from its
+/// The p_i part of the corrected pressure term of fluid particle i (docs/kgc.md §8), from its
 /// moment sums `sf` (fluid) and `sb` (boundary neighbours): with Gᵠ = ñ∘∇W + ã W and
-/// β_m = Σ_j m_j ∇_i W_ij/ρ_j, γ_m = Σ_j m_j W_ij/ρ_j,
-/// Σ_j m_j (p_i/(ρ_i ρ_j)) (Gᵠ_ij − 2(1 − φ) ∇_i W_ij) = (p_i/ρ_i) ((ñ − 2(1 − φ))∘β_m + ã γ_m).
+/// β_m = Σ_j m_j ∇_i W_ij/ρ_j, γ_m = Σ_j m_j W_ij/ρ_j (j ≠ i),
+/// −Σ_j m_j (p_i/(ρ_i ρ_j)) Gᵠ_ij = −(p_i/ρ_i) (ñ∘β_m + ã γ_m).
 #[inline(always)]
 fn pi_terms(inp: &Input, k: &Coeffs32, p_rho_i: f32, sf: &Sums, sb: &Sums, acc: &mut [f32; 3]) {
     let (mf, mb) = (inp.massfluid, inp.massbound);
     let gamma = mf * sf.gamma + mb * sb.gamma;
-    for a in 0..3 {
+    for (a, acc_a) in acc.iter_mut().enumerate() {
         let beta = mf * sf.beta[a] + mb * sb.beta[a];
-        acc[a] += p_rho_i * ((k.n[a] - 2.0 * k.sym) * beta + k.a[a] * gamma);
+        *acc_a -= p_rho_i * (k.n[a] * beta + k.a[a] * gamma);
     }
 }
 
