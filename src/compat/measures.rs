@@ -253,6 +253,56 @@ pub fn swl_surface(
     g.z0 + dz * crate::post::interp::surface_position(&m, limit)
 }
 
+/// [`swl_surface`] for particles of different masses and smoothing lengths (surge's Eulerian
+/// variable resolution, docs/vr.md): the kernel sum of the fluid Σ_j (m_j/ρ_j) W(|P − r_j|, h_j)
+/// with each particle's own h (the scatter form: about 1 inside the fluid wherever the
+/// resolution is uniform over the support, as the gauge's 0.4/0.5 limit assumes), walked up in
+/// steps of `dz` (the finest dp/4 at the gauge). With one mass, one h and dz = dp/4 it is
+/// [`swl_surface`].
+pub fn swl_surface_var(
+    pos: &[[f64; 3]],
+    rhop: &[f32],
+    mass: &[f32],
+    h: &[f32],
+    g: &SwlGauge,
+    two_d: bool,
+    dz: f64,
+) -> f64 {
+    let hor = |q: &[f64; 3]| {
+        let dy = if two_d { 0.0 } else { q[1] - g.y };
+        (q[0] - g.x).powi(2) + dy * dy
+    };
+    let near: Vec<(f64, f64, f64, Wendland)> = (0..pos.len())
+        .filter(|&i| hor(&pos[i]) < 4.0 * (h[i] as f64).powi(2))
+        .map(|i| {
+            (
+                hor(&pos[i]),
+                pos[i][2],
+                mass[i] as f64 / rhop[i] as f64,
+                Wendland::new(h[i], two_d),
+            )
+        })
+        .collect();
+    let n = ((g.z1 - g.z0) / dz).ceil().max(1.0) as usize;
+    let m: Vec<f64> = (0..=n)
+        .map(|i| {
+            let z = g.z0 + i as f64 * dz;
+            near.iter()
+                .map(|(d2, qz, vol, k)| {
+                    let d = (d2 + (qz - z).powi(2)).sqrt();
+                    if d < 2.0 * k.h as f64 {
+                        vol * k.w(d as f32) as f64
+                    } else {
+                        0.0
+                    }
+                })
+                .sum()
+        })
+        .collect();
+    let limit = if two_d { 0.4 } else { 0.5 };
+    g.z0 + dz * crate::post::interp::surface_position(&m, limit)
+}
+
 /// Mean wave height and period of an elevation record after time `t0`, by zero up-crossings
 /// (height of each complete wave = max − min between consecutive up-crossings).
 pub fn wave_height_period(record: &[(f64, f64)], t0: f64) -> Option<(f64, f64)> {
@@ -447,6 +497,69 @@ mod tests {
             swl_surface(&[[0.0; 3]], &[rho0], &g, (h, true, mass, dp)),
             0.2
         );
+    }
+
+    #[test]
+    fn variable_mass_gauge_is_the_uniform_one_on_each_level() {
+        // A flat lattice of water (centres dp/2 .. below 0.5 m) at dp 0.02 for x < 0 and at
+        // dp 0.01 (mass / 4, h / 2) for x >= 0. On either side, farther than 2h from the
+        // change, the variable gauge must give what the uniform gauge gives for a uniform
+        // lattice of that level (the same sums up to the f32 rounding of the masses: 1e-9 m),
+        // i.e. 0.2187 dp above the lattice
+        // surface; a gauge that took one mass or one h for all would be off by the factor 4
+        // in the sums (a surface rows away).
+        let rho0 = 1000.0f32;
+        let lattice = |dp: f64, xs: std::ops::Range<i64>| {
+            let mut pos = Vec::new();
+            for i in xs {
+                let mut z = 0.5 * dp;
+                while z < 0.5 {
+                    pos.push([i as f64 * dp, 0.0, z]);
+                    z += dp;
+                }
+            }
+            pos
+        };
+        let (dpc, dpf) = (0.02f64, 0.01f64);
+        let hc = dpc as f32 * 1.2 * std::f32::consts::SQRT_2;
+        let coarse = lattice(dpc, -50..0);
+        let fine = lattice(dpf, 0..100);
+        let (mut pos, mut mass, mut h) = (Vec::new(), Vec::new(), Vec::new());
+        for p in &coarse {
+            pos.push(*p);
+            mass.push((rho0 as f64 * dpc * dpc) as f32);
+            h.push(hc);
+        }
+        for p in &fine {
+            pos.push(*p);
+            mass.push((rho0 as f64 * dpf * dpf) as f32);
+            h.push(0.5 * hc);
+        }
+        let rhop = vec![rho0; pos.len()];
+        for (x, dp, lat) in [(-0.5, dpc, &coarse), (0.5, dpf, &fine)] {
+            let g = SwlGauge {
+                x,
+                y: 0.0,
+                z0: 0.2,
+                z1: 0.9,
+            };
+            let hl = if dp == dpc { hc } else { 0.5 * hc };
+            let uni = swl_surface(
+                lat,
+                &vec![rho0; lat.len()],
+                &g,
+                (hl, true, rho0 as f64 * dp * dp, dp),
+            );
+            let var = swl_surface_var(&pos, &rhop, &mass, &h, &g, true, 0.25 * dp);
+            assert!((var - uni).abs() < 1e-9, "x {x}: {var} vs {uni}");
+            let top = lat
+                .iter()
+                .filter(|p| (p[0] - x).abs() < 1e-9)
+                .map(|p| p[2])
+                .fold(f64::NEG_INFINITY, f64::max)
+                + 0.5 * dp;
+            assert!(((var - top) / dp - 0.2187).abs() < 0.01, "x {x}: {var}");
+        }
     }
 
     #[test]

@@ -20,6 +20,10 @@ pub struct Snapshot {
     pub pos: Vec<[f64; 3]>,
     pub vel: Vec<[f32; 3]>,
     pub rhop: Vec<f32>,
+    /// Per-particle mass and h (`Mass`, `Hvar`) of a variable-resolution run (docs/vr.md §5);
+    /// None for a uniform run.
+    pub mass: Option<Vec<f32>>,
+    pub hvar: Option<Vec<f32>>,
 }
 
 impl Snapshot {
@@ -62,6 +66,17 @@ impl Snapshot {
         if pos.len() != n || vel.len() != n || rhop.len() != n {
             return Err(bad("arrays of different lengths".into()));
         }
+        let floats = |name: &str| -> Result<Option<Vec<f32>>> {
+            match arr(name) {
+                None => Ok(None),
+                Some(ArrayData::Float(v)) if v.len() == n => Ok(Some(v.clone())),
+                Some(_) => Err(bad(format!(
+                    "array {name} is not a float array of one value per particle"
+                ))),
+            }
+        };
+        let mass = floats(crate::vr::generate::MASS_ARRAY)?;
+        let hvar = floats(crate::vr::generate::H_ARRAY)?;
         Ok(Snapshot {
             part,
             time,
@@ -72,6 +87,8 @@ impl Snapshot {
             pos,
             vel: vel.clone(),
             rhop: rhop.clone(),
+            mass,
+            hvar,
         })
     }
 

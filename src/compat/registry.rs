@@ -240,6 +240,9 @@ pub const STILL_WATER: &str = include_str!("../../xml_cases/StillWater2D_Def.xml
 pub const PISTON_TANK: &str = include_str!("../../compat/cases/PistonTank2D_Def.xml");
 /// The still basin with its right part refined (dpratio 2): the VR options' hydrostatic case.
 pub const STILL_WATER_VR: &str = include_str!("../../xml_cases/StillWaterVR2D_Def.xml");
+/// The piston tank with its free surface band and gauges refined (dpratio 2): the VR options'
+/// wave case.
+pub const PISTON_TANK_VR: &str = include_str!("../../compat/cases/PistonTankVR2D_Def.xml");
 
 // Resolutions and thresholds of the wave cases (sized by the run times measured in
 // compat/README.md "Run time of the tiers").
@@ -352,10 +355,11 @@ pub fn accuracy_cases() -> Vec<AccuracyCase> {
             threshold: PISTON2D_THRESHOLD,
             threshold_reason: PISTON2D_THRESHOLD_REASON,
             needs: "moving boundaries (<motion> mvrectsinu)",
-            vr_source: None,
+            vr_source: Some(Source::Bundled("PistonTankVR2D", PISTON_TANK_VR)),
             // Minutes per run at the finer dps: baseline and first-order KGC (KGC at a moving
-            // free surface); kgc2 is compared on the cheaper 2D cases. VR rejects moving
-            // boundaries at once (reported "not available").
+            // free surface); kgc2 is compared on the cheaper 2D cases. VR runs the refined
+            // tank (its dp is the coarse one, fine = dp/2); VR + KGC is refused by surge
+            // (reported "not available").
             only_options: &["baseline", "kgc1", "vr", "vr+kgc"],
         },
         AccuracyCase {

@@ -344,8 +344,26 @@ fn measure(
             let mut records: Vec<Vec<(f64, f64)>> = vec![Vec::new(); gauges.len()];
             for s in in_window {
                 let (p, _, r) = fluid(s);
-                for (rec, g) in records.iter_mut().zip(gauges) {
-                    rec.push((s.time, measures::swl_surface(&p, &r, g, k)));
+                match (&s.mass, &s.hvar) {
+                    // Variable resolution: each particle's own mass and h (docs/vr.md §5),
+                    // walked in steps of the finest dp/4.
+                    (Some(m), Some(hv)) => {
+                        let m: Vec<f32> = s.fluid().map(|i| m[i]).collect();
+                        let hv: Vec<f32> = s.fluid().map(|i| hv[i]).collect();
+                        let h_min = hv.iter().copied().fold(c.h, f32::min) as f64;
+                        let dz = 0.25 * c.dp * h_min / c.h as f64;
+                        for (rec, g) in records.iter_mut().zip(gauges) {
+                            rec.push((
+                                s.time,
+                                measures::swl_surface_var(&p, &r, &m, &hv, g, c.data2d, dz),
+                            ));
+                        }
+                    }
+                    _ => {
+                        for (rec, g) in records.iter_mut().zip(gauges) {
+                            rec.push((s.time, measures::swl_surface(&p, &r, g, k)));
+                        }
+                    }
                 }
             }
             let mut worst = 0.0f64;

@@ -17,6 +17,10 @@ pub struct VrData {
     pub map: ResolutionMap,
     /// Mass of every loaded particle, in the order of `LoadedCase::idp`.
     pub mass: Vec<f32>,
+    /// h of the moving boundary particles from the file's `Hvar` (same order; other
+    /// particles: the map's h at their position): a moving body keeps the h it was
+    /// generated with wherever it moves (docs/vr.md §3.6). None when the file has no Hvar.
+    pub hvar: Option<Vec<f32>>,
     /// Run.out description of the map.
     pub text: String,
 }
@@ -101,12 +105,18 @@ pub fn load(case: &LoadedCase, xml_path: &Path, particle_file: &Path) -> Result<
     let mut by_idp: Vec<(u32, usize)> = idp.iter().copied().zip(0..).collect();
     by_idp.sort_unstable();
     let mut out = Vec::with_capacity(case.idp.len());
+    let mut h_out = Vec::with_capacity(if hvar.is_some() { case.idp.len() } else { 0 });
     for (k, &id) in case.idp.iter().enumerate() {
         let j = by_idp
             .binary_search_by_key(&id, |e| e.0)
             .map(|x| by_idp[x].1)
             .map_err(|_| Error::format(particle_file, format!("particle Idp {id} not found")))?;
+        let moving = case.kind_of(id) == crate::generator::BlockKind::Moving;
         if let Some(h) = hvar {
+            h_out.push(h[j]);
+        }
+        // A moving body's h is its own (generated) one, not the map's where it is now.
+        if let Some(h) = hvar.filter(|_| !moving) {
             // The map must be the one the case was generated (or run) with; Hvar is f32 and
             // the positions may be f32 (Pos): a relative 1e-4 covers both roundings.
             let want = map.at(case.pos[k]).h;
@@ -135,6 +145,7 @@ pub fn load(case: &LoadedCase, xml_path: &Path, particle_file: &Path) -> Result<
     Ok(VrData {
         map,
         mass: out,
+        hvar: hvar.map(|_| h_out),
         text,
     })
 }

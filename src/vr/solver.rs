@@ -2,21 +2,23 @@
 //! the resolution map, the grad-h kernel term, the mass sources S_CE and S_ME, DBC walls,
 //! Symplectic time stepping (formulation spec §9.4) with the dt rule of §9.2 at the smallest h.
 //!
-//! It reuses the solver core: the Wendland kernel (`sph::kernel`, built per pair at h̄_ij), the
-//! artificial viscosity and density-diffusion pair terms (`sph::physics`), the cell-linked
-//! search (`sph::cells`, cells of 2·h_max) and the dt rule (`sph::timestep`). It is a separate
+//! It reuses the solver core: the Wendland kernel (`sph::kernel`'s constants, evaluated per pair
+//! at h̄_ij by `wendland_pair`), the artificial viscosity and density-diffusion pair terms
+//! (`sph::physics`), the cell-linked search (`sph::cells`, cells of h_min searched as far as
+//! each particle's support reaches, docs/vr.md §3.5) and the dt rule (`sph::timestep`). It is a separate
 //! loop because the generic force loop of `sph::interaction` assumes one h and one mass per
 //! particle class; selecting it is a run-time choice made once (`VariableResolution=1`), so
 //! uniform runs pay nothing.
 //!
-//! Supported: 2D and 3D, Wendland, artificial viscosity, DensityDT 0-3, fixed boundaries.
-//! Anything else is refused by [`VrSim::new`] with the option named.
+//! Supported: 2D and 3D, Wendland, artificial viscosity, DensityDT 0-3, fixed and moving
+//! boundaries (`<motion>` and wave paddles through [`crate::motion::MotionDriver`], as the
+//! uniform solver moves them), damping zones. Anything else is refused by [`check_options`]
+//! with the option named.
 use super::map::ResolutionMap;
 use crate::case::parameters::Parameters;
 use crate::error::{Error, Result};
 use crate::sph::cells::{CellGrid, CellRanges, for_neighbour_rows};
 use crate::sph::config::{KernelKind, RunConfig, StepAlgorithm, ViscoKind};
-use crate::sph::kernel::{Kernel, Wendland};
 use crate::sph::particles::Particles;
 use crate::sph::physics::{Artificial, Ddt, Pair, PairConsts, Viscosity};
 use crate::sph::sim::{ExcludedBuf, OUT_POS, OUT_RHO};
@@ -36,6 +38,8 @@ pub struct VrPhysics {
     pub visco_bound_factor: f32,
     pub ddt_value: f32,
     pub cfl: f64,
+    /// DtAllParticles: the boundaries' velocities (moving walls) enter VelMax of the dt rule.
+    pub dt_all_particles: bool,
 }
 
 /// Rates of one force evaluation.
@@ -75,6 +79,11 @@ pub struct VrSim<D: Ddt> {
     pub excluded: ExcludedBuf,
     pub nout_total: [u64; 4],
     initial_fluid: usize,
+    /// Moving boundaries (spec §10.3): None for a scene without motion, which then pays
+    /// nothing (one test per step).
+    motion: Option<Box<crate::motion::MotionDriver>>,
+    /// Damping zones on the fluid velocities (spec §11), applied after each step.
+    damping: Option<crate::sph::damping::Damping>,
 }
 
 /// What a VR simulation starts from.
@@ -83,6 +92,10 @@ pub struct VrStart {
     pub particles: Particles,
     /// Mass of every particle (the `Mass` array).
     pub mass: Vec<f32>,
+    /// h of every particle (the `Hvar` array) when known: the moving boundary particles take
+    /// theirs from it (a restart of a moved body, docs/vr.md §3.6); every other particle's h
+    /// is the map's at its position.
+    pub hvar: Option<Vec<f32>>,
     pub map: ResolutionMap,
     pub phys: VrPhysics,
     pub domain: ([f64; 3], [f64; 3]),
@@ -101,6 +114,7 @@ impl<D: Ddt> VrSim<D> {
         let VrStart {
             particles: mut p,
             mass: mass0,
+            hvar,
             map,
             phys,
             domain,
@@ -158,13 +172,38 @@ impl<D: Ddt> VrSim<D> {
             excluded: ExcludedBuf::default(),
             nout_total: [0; 4],
             initial_fluid,
+            motion: None,
+            damping: None,
         };
         s.update_resolution(0..np);
         for i in 0..np {
             s.coef[i] = mass0[i] / s.mass[i];
         }
         s.update_resolution(0..np);
+        // Boundary particles are never re-evaluated (only the fluid follows the map after a
+        // position update): fixed walls do not move, and moving bodies keep the mass (= Mass)
+        // and h of their generation, restored here from Hvar on a restart.
+        if let Some(hv) = hvar.filter(|v| v.len() == np) {
+            for i in 0..s.p.npb {
+                if s.p.kind[i] == crate::sph::particles::MOVING {
+                    s.h[i] = hv[i];
+                }
+            }
+        }
         Ok(s)
+    }
+
+    /// Installs the moving-boundary driver and the damping zones of the case (as the uniform
+    /// solver's `set_specials`). Moving boundary particles keep the mass and h they were
+    /// generated with (docs/vr.md §3.6): they are the material particles of a rigid body,
+    /// whose spacing does not change as it moves.
+    pub fn set_specials(
+        &mut self,
+        motion: Option<crate::motion::MotionDriver>,
+        damping: Option<crate::sph::damping::Damping>,
+    ) {
+        self.motion = motion.map(Box::new);
+        self.damping = damping.filter(|d| !d.zones.is_empty());
     }
 
     /// DtMin of the run (at h_min).
@@ -229,7 +268,20 @@ impl<D: Ddt> VrSim<D> {
             }
         }
         let two_d = self.phys.two_d;
-        let grid = CellGrid::new(lo, hi, 2.0 * h_max, two_d, 1);
+        // Cells of h_min (at least 2·h_max/8), searched per particle over the reach its own
+        // support needs: a pair interacts when r < 2h̄_ij = h_i + h_j ≤ h_i + h_max, so
+        // particle i looks ceil((h_i + h_max)/cell) cells each way. A fine particle then tests
+        // about a third of the candidates that cells of 2·h_max (reach 1) give it, a coarse one
+        // about half (docs/vr.md §3.5).
+        let cell = self.map.h_min().max(0.25 * h_max);
+        let grid = CellGrid::new(lo, hi, cell, two_d, 1);
+        let reach_of = |h: f32| (((h as f64 + h_max) / cell) - 1e-6).ceil().max(1.0) as usize;
+        let grids: Vec<CellGrid> = (0..=reach_of(h_max as f32))
+            .map(|r| CellGrid {
+                reach: r,
+                ..grid.clone()
+            })
+            .collect();
         let keys: Vec<u32> = self
             .p
             .pos
@@ -238,10 +290,42 @@ impl<D: Ddt> VrSim<D> {
             .collect();
         let mut order = Vec::new();
         let ranges = CellRanges::build(&keys, grid.count(), 0, &mut order);
-        let dim = if two_d { 2.0f32 } else { 3.0 };
         let ph = self.phys;
         let npb = self.p.npb;
-        let press: Vec<f32> = self.p.rhop.iter().map(|&r| self.pressure(r)).collect();
+        let press: Vec<f32> = self.p.rhop.par_iter().map(|&r| self.pressure(r)).collect();
+        let inv_rho: Vec<f32> = self.p.rhop.par_iter().map(|&r| 1.0 / r).collect();
+        // dh_j/dt = v_j·∇h_j and dm_j/dt = v_j·∇m_j along the trajectories (docs/vr.md §3.1):
+        // fluid particles follow the map; boundary particles keep their generated mass and h
+        // (fixed walls do not move, moving bodies carry their own lattice: §3.6), so theirs
+        // are zero even when they move.
+        let rate: Vec<(f32, f32)> = (0..np)
+            .into_par_iter()
+            .map(|j| {
+                if j < npb {
+                    return (0.0, 0.0);
+                }
+                let (v, gh, gm) = (self.p.vel[j], self.grad_h[j], self.grad_m[j]);
+                (
+                    v[0] * gh[0] + v[1] * gh[1] + v[2] * gh[2],
+                    v[0] * gm[0] + v[1] * gm[1] + v[2] * gm[2],
+                )
+            })
+            .collect();
+        // The pair constants that do not depend on h̄.
+        let base = PairConsts {
+            h: 0.0,
+            eta2: 0.0,
+            cs0: ph.cs0,
+            visco_fluid: ph.visco,
+            visco_bound: ph.visco * ph.visco_bound_factor,
+            ddt_d: 0.0,
+            ddt_gz: ph.rhop0 * ph.gravity[2].abs() / ph.b,
+            rhop0: ph.rhop0,
+            inv_gamma: 1.0 / ph.gamma,
+            ddt_series: crate::sph::physics::series_coeffs(1.0 / ph.gamma),
+            sps_smag: 0.0,
+            sps_blin: 0.0,
+        };
         let res: Vec<([f32; 3], f32, f32)> = (0..np)
             .into_par_iter()
             .map(|i| {
@@ -249,13 +333,15 @@ impl<D: Ddt> VrSim<D> {
                 let fluid_i = i >= npb;
                 let (vi, rhoi, hi_, ghi) =
                     (self.p.vel[i], self.p.rhop[i], self.h[i], self.grad_h[i]);
+                let (inv_rho_i, inv_mass_i) = (inv_rho[i], 1.0 / self.mass[i]);
                 let mut ace = [0.0f32; 3];
                 let mut ar = 0.0f32;
                 let mut ar_ddt = 0.0f32;
                 let mut near_bound = false;
                 let mut visc_dt = 0.0f32;
                 let c = grid.coords(pi);
-                for_neighbour_rows(&grid, &ranges, c, |rg, _shift| {
+                let g = &grids[reach_of(hi_).min(grids.len() - 1)];
+                for_neighbour_rows(g, &ranges, c, |rg, _shift| {
                     for &jj in &order[rg] {
                         let j = jj as usize;
                         if j == i || (!fluid_i && j < npb) {
@@ -273,11 +359,7 @@ impl<D: Ddt> VrSim<D> {
                             continue;
                         }
                         let r = r2.sqrt();
-                        let k = Wendland::new(hb, two_d);
-                        let w = k.w(r);
-                        let fac = k.fac(r);
-                        // ∂W/∂h = −(d W + r ∂W/∂r)/h (docs/vr.md §2).
-                        let dwdh = -(dim * w + r2 * fac) / hb;
+                        let (w, fac, dwdh) = wendland_pair(r, r2, hb, two_d);
                         let ghj = self.grad_h[j];
                         // Symmetric gradient ∇̄W_ij = fac x_ij + ¼ ∂W/∂h (∇h_i − ∇h_j).
                         let fr = [0, 1, 2].map(|a| fac * dx[a] + 0.25 * dwdh * (ghi[a] - ghj[a]));
@@ -287,20 +369,15 @@ impl<D: Ddt> VrSim<D> {
                         let rhoj = self.p.rhop[j];
                         // Continuity (§3.2): standard + grad-h + S_CE.
                         let vdot = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
-                        let vgh = vi[0] * ghi[0]
-                            + vi[1] * ghi[1]
-                            + vi[2] * ghi[2]
-                            + vj[0] * ghj[0]
-                            + vj[1] * ghj[1]
-                            + vj[2] * ghj[2];
-                        let gmj = self.grad_m[j];
-                        let vgm = vj[0] * gmj[0] + vj[1] * gmj[1] + vj[2] * gmj[2];
+                        let vgh = rate[i].0 + rate[j].0;
+                        let vgm = rate[j].1;
                         ar += mj * (fac * vdot + 0.5 * dwdh * vgh) + vgm * w;
                         if !fluid_i {
                             continue;
                         }
                         // Momentum (§3.3): pressure, viscosity, S_ME.
-                        let pfac = -mj * (press[i] + press[j]) / (rhoi * rhoj);
+                        let inv_rho_j = inv_rho[j];
+                        let pfac = -mj * (press[i] + press[j]) * (inv_rho_i * inv_rho_j);
                         for a in 0..3 {
                             ace[a] += pfac * fr[a];
                         }
@@ -310,16 +387,8 @@ impl<D: Ddt> VrSim<D> {
                         let pc = PairConsts {
                             h: hb,
                             eta2,
-                            cs0: ph.cs0,
-                            visco_fluid: ph.visco,
-                            visco_bound: ph.visco * ph.visco_bound_factor,
                             ddt_d: 2.0 * hb * ph.ddt_value * ph.cs0,
-                            ddt_gz: ph.rhop0 * ph.gravity[2].abs() / ph.b,
-                            rhop0: ph.rhop0,
-                            inv_gamma: 1.0 / ph.gamma,
-                            ddt_series: crate::sph::physics::series_coeffs(1.0 / ph.gamma),
-                            sps_smag: 0.0,
-                            sps_blin: 0.0,
+                            ..base
                         };
                         let pair = Pair {
                             dx,
@@ -329,7 +398,7 @@ impl<D: Ddt> VrSim<D> {
                             dot: vdot,
                             rho_i: rhoi,
                             rho_j: rhoj,
-                            inv_rho_j: 1.0 / rhoj,
+                            inv_rho_j,
                             inv_r2eta,
                             mass_j: mj,
                         };
@@ -352,7 +421,7 @@ impl<D: Ddt> VrSim<D> {
                         }
                         if !bound_j {
                             // S_ME = −Σ (v_j/m_i)(m_j/ρ_j)(v_j·∇m_j) W_ij.
-                            let s = -(mj / rhoj) * vgm * w / self.mass[i];
+                            let s = -(mj * inv_rho_j) * vgm * w * inv_mass_i;
                             for a in 0..3 {
                                 ace[a] += s * vj[a];
                             }
@@ -384,7 +453,15 @@ impl<D: Ddt> VrSim<D> {
         for i in self.p.npb..self.p.pos.len() {
             let a = r.ace[i];
             amax = amax.max(((a[0] * a[0] + a[1] * a[1] + a[2] * a[2]) as f64).sqrt());
-            let v = self.p.vel[i];
+        }
+        // VelMax over the fluid, or every particle with DtAllParticles (spec §9.2, as the
+        // uniform solver: moving walls count).
+        let vfrom = if self.phys.dt_all_particles {
+            0
+        } else {
+            self.p.npb
+        };
+        for v in &self.p.vel[vfrom..] {
             vmax = vmax.max(((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) as f64).sqrt());
         }
         self.rule.dt(amax, vmax, r.visc_dt as f64)
@@ -458,6 +535,15 @@ impl<D: Ddt> VrSim<D> {
         }
         self.update_resolution(npb..np);
         self.dt_next = c1.dt.min(c2.dt);
+        // After the update: damping of the fluid velocities, then the moving boundaries go to
+        // t+dt with velocity Δx/dt (spec §9.1 RunMotion, §10.3, §11), as in the uniform
+        // solver. Boundary particles keep their mass and h (docs/vr.md §3.6).
+        if let Some(d) = &self.damping {
+            d.apply(&mut self.p, dt);
+        }
+        if let Some(m) = self.motion.as_deref_mut() {
+            m.apply(&mut self.p, self.time, dt);
+        }
         self.time += dt;
         self.step += 1;
         self.exclude();
@@ -547,6 +633,26 @@ impl<D: Ddt> VrSim<D> {
     }
 }
 
+/// The Wendland C2 kernel at a pair's mean length h̄ (spec §3.1 with the literals of
+/// `sph::kernel::Wendland`), with one division: W, fac = (∂W/∂r)/r and
+/// ∂W/∂h = −(d W + r ∂W/∂r)/h (docs/vr.md §2).
+#[inline(always)]
+fn wendland_pair(r: f32, r2: f32, hb: f32, two_d: bool) -> (f32, f32, f32) {
+    let inv_h = 1.0 / hb;
+    let ih2 = inv_h * inv_h;
+    let (aw, bw, dim) = if two_d {
+        (0.557 * ih2, -2.7852 * ih2 * ih2, 2.0)
+    } else {
+        (0.41778 * ih2 * inv_h, -2.08891 * ih2 * ih2 * inv_h, 3.0)
+    };
+    let q = r * inv_h;
+    let wq = 1.0 - 0.5 * q;
+    let wq2 = wq * wq;
+    let w = aw * (2.0 * q + 1.0) * wq2 * wq2;
+    let fac = bw * wq2 * wq;
+    (w, fac, -(dim * w + r2 * fac) * inv_h)
+}
+
 /// A VR run with its density-diffusion variant chosen once.
 pub enum VrRun {
     NoDdt(VrSim<crate::sph::physics::NoDdt>),
@@ -634,8 +740,10 @@ impl VrRun {
         let cfg = RunConfig::from_parameters(&case.parameters, c.cflnumber)?;
         check_options(&cfg, &case.parameters)?;
         if g.count(crate::generator::BlockKind::Moving) > 0 {
+            // The motion driver is built from Case.xml's <motion> by `surge run`
+            // (cli/run/support.rs), which runs such cases; this in-memory helper has none.
             return Err(Error::Usage(
-                "VariableResolution=1 does not support moving boundaries yet".into(),
+                "VrRun::new runs generated cases without moving boundaries: run a VariableResolution=1 case with <motion> through `surge run`, which installs its motion driver".into(),
             ));
         }
         let np = g.np();
@@ -665,6 +773,7 @@ impl VrRun {
         let st = VrStart {
             particles,
             mass: v.mass.clone(),
+            hvar: None,
             map: v.map.clone(),
             phys,
             domain: ([f64::NEG_INFINITY; 3], [f64::INFINITY; 3]),
@@ -737,6 +846,44 @@ impl VrPhysics {
             visco_bound_factor: cfg.visco_bound_factor,
             ddt_value: cfg.ddt_value,
             cfl,
+            dt_all_particles: cfg.dt_all_particles,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::wendland_pair;
+    use crate::sph::kernel::{Kernel, Wendland};
+
+    #[test]
+    fn pair_kernel_is_the_solver_kernel() {
+        // The per-pair kernel equals `sph::kernel::Wendland` (f32 rounding: 1e-5 relative of
+        // the value at r = 0 / the largest |fac|), and ∂W/∂h equals its central difference in
+        // h (step 1e-3 h in f64 arithmetic on the same formula: 1e-4 relative).
+        for two_d in [true, false] {
+            for hb in [0.02f32, 0.0339, 1.41] {
+                let k = Wendland::new(hb, two_d);
+                let (w0, f0, _) = wendland_pair(0.0, 0.0, hb, two_d);
+                for n in 0..40 {
+                    let r = 2.0 * hb * n as f32 / 40.0;
+                    let (w, fac, dwdh) = wendland_pair(r, r * r, hb, two_d);
+                    assert!((w - k.w(r)).abs() <= 1e-5 * w0, "{two_d} {hb} {r}: w");
+                    assert!((fac - k.fac(r)).abs() <= 1e-5 * f0.abs(), "{two_d} {hb} {r}");
+                    let wh = |h: f64| {
+                        let (d, a) = if two_d { (2, 0.557) } else { (3, 0.41778) };
+                        let q = r as f64 / h;
+                        a / h.powi(d) * (1.0 + 2.0 * q) * (1.0 - 0.5 * q).powi(4)
+                    };
+                    let dh = 1e-3 * hb as f64;
+                    let fd = (wh(hb as f64 + dh) - wh(hb as f64 - dh)) / (2.0 * dh);
+                    let scale = w0 as f64 / hb as f64;
+                    assert!(
+                        (dwdh as f64 - fd).abs() <= 1e-4 * scale,
+                        "{two_d} {hb} {r}: dW/dh {dwdh} vs {fd}"
+                    );
+                }
+            }
         }
     }
 }

@@ -54,9 +54,7 @@ impl Stepper for VrRun {
         motion: Option<crate::motion::MotionDriver>,
         damping: Option<crate::sph::damping::Damping>,
     ) {
-        // `surge run` refuses motion and damping for VR cases before building the run
-        // (vr::load::start); nothing can be installed here.
-        debug_assert!(motion.is_none() && damping.is_none());
+        each!(self, s => s.set_specials(motion, damping))
     }
     fn set_kgc_slip(&mut self, slip: Vec<bool>) {
         // KGC (and so KgcSlipMkBound) is refused for VR cases (vr::solver::check_options).

@@ -118,11 +118,6 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
     // any output exists.
     let vr_data = if cfg.variable_resolution {
         crate::vr::solver::check_options(&cfg, &case.parameters)?;
-        if specials.motion.is_some() || specials.damping.is_some() {
-            return Err(Error::Usage(
-                "VariableResolution=1: moving boundaries, wave paddles and damping zones are not supported by the Eulerian scheme yet".into(),
-            ));
-        }
         let (_, _, xml_path, bi4_path) = solver_case::case_paths(&opts.casepath);
         let file = match &opts.partbegin {
             Some((n, _, dir)) => dir.join(solver_case::part_file_name(*n)),
@@ -322,6 +317,7 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
             let st = crate::vr::solver::VrStart {
                 particles,
                 mass: v.mass,
+                hvar: v.hvar,
                 map: v.map,
                 phys: crate::vr::solver::VrPhysics::new(
                     &cfg,

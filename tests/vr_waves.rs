@@ -1,0 +1,155 @@
+//! Issue 7's wavemaker acceptance case for surge's Eulerian variable resolution (docs/vr.md
+//! §3.6, §7): regular waves from a piston wave paddle (moving boundaries through the motion
+//! driver, as in the uniform solver) in xml_cases/PistonTankVR2D_Def.xml, with the free
+//! surface band and the gauge refined (coarse dp 0.05 m, fine 0.025 m), against the uniform run
+//! of the same tank at the fine dp 0.025 m. Both through `surge gencase` → `surge run` → Part
+//! files; the free surface at the gauge x = 0.8 m is found as the compat suite's SWL gauges do
+//! (`compat::measures::swl_surface_var`: Σ (m_j/ρ_j) W(h_j) < 0.4 with each particle's own mass
+//! and h), and the mean wave height and period by zero up-crossings.
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::time::Instant;
+use surge::compat::measures::{self, SwlGauge};
+use surge::compat::parts::read_parts;
+
+fn surge(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_surge"))
+        .args(args)
+        .output()
+        .expect("run surge")
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "exit {:?}\n--- stdout\n{}\n--- stderr\n{}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().expect("utf-8 path")
+}
+
+fn def() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("xml_cases/PistonTankVR2D_Def.xml")
+}
+
+/// What one run gives: particles of the case, wall time of `surge run`, the gauge record.
+struct Waves {
+    np: u64,
+    nfluid: u64,
+    wall_s: f64,
+    record: Vec<(f64, f64)>,
+    excluded: u64,
+}
+
+const GAUGE: SwlGauge = SwlGauge {
+    x: 0.8,
+    y: 0.0,
+    z0: 0.2,
+    z1: 0.6,
+};
+
+/// gencase + run of the definition `def` (with `-dp:dp` when given) in `dir`, then the gauge.
+fn run(dir: &Path, def: &Path, dp: Option<&str>) -> Waves {
+    let case = dir.join("case").join("Tank");
+    let mut args = vec!["gencase".to_string(), s(def).into(), s(&case).into()];
+    if let Some(dp) = dp {
+        args.push(format!("-dp:{dp}"));
+    }
+    let a: Vec<&str> = args.iter().map(String::as_str).collect();
+    let o = surge(&a);
+    assert!(o.status.success(), "gencase failed: {}", text(&o));
+    let c = surge::io::solver_case::load_case(&case).unwrap().constants;
+    let out = dir.join("out");
+    let t0 = Instant::now();
+    let o = surge(&["run", s(&case), s(&out), "-svres:0"]);
+    let wall_s = t0.elapsed().as_secs_f64();
+    assert!(o.status.success(), "run failed: {}", text(&o));
+    let parts = read_parts(&out.join("data"), None).unwrap();
+    let last = parts.last().expect("Part files");
+    let nfluid = last.case_np - last.nbound;
+    let excluded = nfluid - last.fluid().count() as u64;
+    let record = parts
+        .iter()
+        .map(|p| {
+            let f: Vec<usize> = p.fluid().collect();
+            let pos: Vec<[f64; 3]> = f.iter().map(|&i| p.pos[i]).collect();
+            let rhop: Vec<f32> = f.iter().map(|&i| p.rhop[i]).collect();
+            // The uniform run has no Mass/Hvar: the case's one mass and h.
+            let (mass, h): (Vec<f32>, Vec<f32>) = match (&p.mass, &p.hvar) {
+                (Some(m), Some(h)) => (
+                    f.iter().map(|&i| m[i]).collect(),
+                    f.iter().map(|&i| h[i]).collect(),
+                ),
+                _ => (vec![c.massfluid; f.len()], vec![c.h; f.len()]),
+            };
+            (
+                p.time,
+                measures::swl_surface_var(&pos, &rhop, &mass, &h, &GAUGE, true, 0.25 * 0.025),
+            )
+        })
+        .collect();
+    Waves {
+        np: last.case_np,
+        nfluid,
+        wall_s,
+        record,
+        excluded,
+    }
+}
+
+#[test]
+fn refined_piston_waves_follow_the_uniform_fine_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    // The uniform fine run: the same definition without the map, at the fine dp.
+    let def_text = std::fs::read_to_string(def()).unwrap();
+    let uni_text = def_text
+        .replace(r#"<vres active="true">"#, r#"<vres active="false">"#)
+        .replace(
+            r#"<parameter key="VariableResolution" value="1""#,
+            r#"<parameter key="VariableResolution" value="0""#,
+        );
+    assert_ne!(uni_text, def_text);
+    let uni_def = tmp.path().join("Uniform_Def.xml");
+    std::fs::write(&uni_def, uni_text).unwrap();
+    let vr = run(&tmp.path().join("vr"), &def(), None);
+    let uni = run(&tmp.path().join("uni"), &uni_def, Some("0.025"));
+    // Window: the ramp ends at 1.09 s and the front of the full waves (group velocity
+    // 1.0 m/s) passes the gauge 0.8 m away by about 1.9 s. 2.2-4.4 s holds two periods.
+    let t0 = 2.2;
+    let (h_vr, t_vr) = measures::wave_height_period(&vr.record, t0).expect("VR waves");
+    let (h_u, t_u) = measures::wave_height_period(&uni.record, t0).expect("uniform waves");
+    let rel_h = (h_vr - h_u).abs() / h_u;
+    let rel_t = (t_vr - t_u).abs() / t_u;
+    let saved = 1.0 - vr.np as f64 / uni.np as f64;
+    let summary = format!(
+        "VR: {} particles ({} fluid), H = {h_vr:.5} m, T = {t_vr:.4} s, {:.1} s wall, {} excluded; uniform dp 0.025: {} particles ({} fluid), H = {h_u:.5} m, T = {t_u:.4} s, {:.1} s wall, {} excluded; |dH|/H = {:.2}%, |dT|/T = {:.2}%, {:.1}% fewer particles (target H 0.06 m)",
+        vr.np,
+        vr.nfluid,
+        vr.wall_s,
+        vr.excluded,
+        uni.np,
+        uni.nfluid,
+        uni.wall_s,
+        uni.excluded,
+        100.0 * rel_h,
+        100.0 * rel_t,
+        100.0 * saved
+    );
+    eprintln!("{summary}");
+    // Both make the waves the paddle is told to make (Biesel's H = 0.06 m): within 25%, the
+    // compat suite's threshold for this few particles per wave height (H/dp = 2.4 at the fine
+    // dp); a paddle that does not move or moves wrongly is off by more.
+    for (name, h) in [("VR", h_vr), ("uniform", h_u)] {
+        assert!((h - 0.06).abs() < 0.25 * 0.06, "{name} H = {h}: {summary}");
+    }
+    // The tolerance of the comparison: TODO from the measured runs.
+    assert!(rel_h < 0.05, "wave height: {summary}");
+    assert!(rel_t < 0.02, "wave period: {summary}");
+    // Issue 7: at least 40% fewer particles than the uniform fine run.
+    assert!(saved >= 0.4, "particle saving: {summary}");
+    assert_eq!(vr.excluded + uni.excluded, 0, "{summary}");
+}
