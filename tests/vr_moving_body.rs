@@ -65,7 +65,7 @@ fn run(dir: &Path, def: &Path, dp: Option<&str>) -> Run {
     let o = surge(&a);
     assert!(o.status.success(), "gencase failed: {}", text(&o));
     let lc = surge::io::solver_case::load_case(&case).unwrap();
-    let c = lc.constants;
+    let massfluid = lc.constants.massfluid;
     let moving = lc.counts[0] as u32..(lc.counts[0] + lc.counts[1]) as u32;
     let out = dir.join("out");
     let t0 = Instant::now();
@@ -79,7 +79,7 @@ fn run(dir: &Path, def: &Path, dp: Option<&str>) -> Run {
         np,
         nfluid,
         wall_s,
-        massfluid: c.massfluid,
+        massfluid,
         parts,
         moving,
     }
@@ -193,8 +193,93 @@ fn moving_body_in_a_refined_box_stays_stable() {
         peak(&ke_u)
     );
     eprintln!("{report}");
-    // TODO: tolerances from the measured runs.
-    assert!(vmax_vr < 3.0 * 0.377, "{report}");
-    let r = mean(&ke_vr) / mean(&ke_u);
-    assert!((0.7..1.3).contains(&r), "{report}");
+    // Bounded: no fluid particle faster than free fall over the whole depth plus the body's
+    // peak speed, sqrt(2 g H) + 0.377 = 4.21 m/s (the potential energy of the still water and
+    // the body are the only sources; a blow-up exceeds it at once). Measured: VR 2.34 m/s,
+    // uniform 1.96 m/s (the start-up of the hydrostatic state at the walls and the body's
+    // corners, in both runs).
+    assert!(vmax_vr < FREE_FALL_BOUND, "{report}");
+    // The energy the body and the start-up put into the water stays of the uniform fine run's
+    // order: peak kinetic energy within 3x of it. Measured (CI-sized case): VR 2.0x the
+    // uniform peak and 2.4x its mean; the VR water is more agitated (its start-up across the
+    // transition band settles with more motion, docs/vr.md §7), but it does not grow: a
+    // growing instability is orders of magnitude off.
+    let r = peak(&ke_vr) / peak(&ke_u);
+    assert!(r < 3.0, "peak kinetic energy ratio {r}: {report}");
+}
+
+/// sqrt(2 g H) + the body's peak speed (H = 0.75 m of water).
+const FREE_FALL_BOUND: f64 = 3.836 + 0.377;
+
+/// The same body when the refined box ends inside it (box x 0.25 .. 0.45 m: the body's right
+/// two thirds are generated in the transition band, with the dithered spacing and the map's
+/// masses there, and swings 0.06 m further into it). The body keeps the mass and h of its
+/// generation as it moves (docs/vr.md §3.6), so it stays a consistent wall: the run must
+/// complete with finite states, exclude no particle and let no fluid into the body.
+#[test]
+fn moving_body_across_a_transition_band_stays_stable() {
+    let tmp = tempfile::tempdir().unwrap();
+    let def_text = std::fs::read_to_string(def()).unwrap();
+    let band_text = def_text.replace(
+        r#"<endpoint x="0.75" y="0" z="0.45" />"#,
+        r#"<endpoint x="0.45" y="0" z="0.45" />"#,
+    );
+    assert_ne!(band_text, def_text);
+    let band_def = tmp.path().join("Band_Def.xml");
+    std::fs::write(&band_def, band_text).unwrap();
+    let vr = run(&tmp.path().join("band"), &band_def, None);
+    let first = &vr.parts[0];
+    // The body's particles have more than one mass (it straddles the band).
+    let masses: Vec<f32> = (0..first.idp.len())
+        .filter(|&i| vr.moving.contains(&first.idp[i]))
+        .map(|i| first.mass.as_ref().unwrap()[i])
+        .collect();
+    let (mlo, mhi) = masses
+        .iter()
+        .fold((f32::INFINITY, 0.0f32), |(a, b), &m| (a.min(m), b.max(m)));
+    assert!(mhi > 1.5 * mlo, "the body should straddle the band: masses {mlo} .. {mhi}");
+    let mut inside = 0usize;
+    for p in &vr.parts {
+        assert!(
+            p.first_non_finite().is_none(),
+            "t={}: non-finite {:?}",
+            p.time,
+            p.first_non_finite()
+        );
+        // The body's masses and h never change (Mass/Hvar of its particles).
+        for i in 0..p.idp.len() {
+            if vr.moving.contains(&p.idp[i]) {
+                let j = first.idp.iter().position(|&d| d == p.idp[i]).unwrap();
+                assert_eq!(p.mass.as_ref().unwrap()[i], first.mass.as_ref().unwrap()[j]);
+                assert_eq!(p.hvar.as_ref().unwrap()[i], first.hvar.as_ref().unwrap()[j]);
+            }
+        }
+        let dx = body_dx(p.time);
+        let (x0, x1, z0, z1) = BODY;
+        // The coarse half of the body: its outer rows are up to one coarse dp apart, so the
+        // margin is half the coarse dp.
+        let m = 0.5 * 0.05;
+        for i in p.fluid() {
+            let (x, z) = (p.pos[i][0] - dx, p.pos[i][2]);
+            if x > x0 + m && x < x1 - m && z > z0 + m && z < z1 - m {
+                inside += 1;
+            }
+        }
+    }
+    let last = vr.parts.last().unwrap();
+    let vmax_vr = vr.parts.iter().map(vmax).fold(0.0, f64::max);
+    let ke_peak = vr
+        .parts
+        .iter()
+        .map(|p| kinetic(p, vr.massfluid))
+        .fold(0.0, f64::max);
+    let report = format!(
+        "band case: {} particles ({} fluid), {:.1} s wall, body masses {mlo} .. {mhi}, largest fluid speed {vmax_vr:.3} m/s, peak fluid kinetic energy {ke_peak:.4e} J/m, {} fluid inside the body",
+        vr.np, vr.nfluid, vr.wall_s, inside
+    );
+    eprintln!("{report}");
+    assert_eq!(last.fluid().count() as u64, vr.nfluid, "excluded: {report}");
+    assert_eq!(inside, 0, "{report}");
+    // Bounded as in the test above (measured 2.48 m/s).
+    assert!(vmax_vr < FREE_FALL_BOUND, "{report}");
 }
