@@ -101,7 +101,11 @@ fn run(dir: &Path, def: &Path, dp: Option<&str>) -> Waves {
     }
 }
 
+/// Ignored in CI: about 2 minutes on the loaded 2-core box (VR 87 s, uniform 30 s wall:
+/// the VR integrator costs about 7x the uniform solver per particle and step, docs/vr.md §7).
+/// `cargo test --release --test vr_waves -- --ignored --nocapture`.
 #[test]
+#[ignore]
 fn refined_piston_waves_follow_the_uniform_fine_run() {
     let tmp = tempfile::tempdir().unwrap();
     // The uniform fine run: the same definition without the map, at the fine dp.
@@ -146,9 +150,16 @@ fn refined_piston_waves_follow_the_uniform_fine_run() {
     for (name, h) in [("VR", h_vr), ("uniform", h_u)] {
         assert!((h - 0.06).abs() < 0.25 * 0.06, "{name} H = {h}: {summary}");
     }
-    // The tolerance of the comparison: TODO from the measured runs.
+    // Tolerance of the wave height, 5% (3 mm): the VR run's deep water is coarse, where the
+    // artificial viscosity nu = alpha h c0 / 8 is twice the fine one, so its decay
+    // exp(-2 nu k^2 x / c_g) over the 0.8 m to the gauge may reach 2.4% instead of 1.2%; the
+    // surface found at the gauge is noisy by about 1 mm per wave (1.7% of H on two waves).
+    // Measured: 3.0% (VR 0.0549 m, uniform 0.0566 m). A paddle that does not move, or a
+    // transition band that reflects or damps the waves, is off by more.
     assert!(rel_h < 0.05, "wave height: {summary}");
-    assert!(rel_t < 0.02, "wave period: {summary}");
+    // Period: two up-crossing intervals located on Parts 0.02 s apart (about 1% each on a
+    // 2.2 s window), 3%; measured 1.8% (VR 1.102 s, uniform 1.083 s, paddle 1.089 s).
+    assert!(rel_t < 0.03, "wave period: {summary}");
     // Issue 7: at least 40% fewer particles than the uniform fine run.
     assert!(saved >= 0.4, "particle saving: {summary}");
     assert_eq!(vr.excluded + uni.excluded, 0, "{summary}");

@@ -256,7 +256,24 @@ impl<D: Ddt> VrSim<D> {
         self.phys.b * ((rho / self.phys.rhop0).powf(self.phys.gamma) - 1.0)
     }
 
+    /// The rates of the current state. The density-diffusion pair term takes the series of
+    /// `sph::physics` (no `powf` per pair) when `series_ok` holds for the largest h of the map
+    /// (then for every pair), as the uniform solver does; the choice is made once per
+    /// evaluation, the loop is generic over it.
     fn rates(&self) -> Rates {
+        let ph = self.phys;
+        let c = PairConsts {
+            h: self.map.h_max() as f32,
+            ..pair_base(&ph)
+        };
+        if D::ENABLED && crate::sph::physics::series_ok(&c) {
+            self.rates_with::<true>()
+        } else {
+            self.rates_with::<false>()
+        }
+    }
+
+    fn rates_with<const SERIES: bool>(&self) -> Rates {
         let np = self.p.pos.len();
         let h_max = self.map.h_max();
         let mut lo = [f64::INFINITY; 3];
@@ -312,20 +329,7 @@ impl<D: Ddt> VrSim<D> {
             })
             .collect();
         // The pair constants that do not depend on h̄.
-        let base = PairConsts {
-            h: 0.0,
-            eta2: 0.0,
-            cs0: ph.cs0,
-            visco_fluid: ph.visco,
-            visco_bound: ph.visco * ph.visco_bound_factor,
-            ddt_d: 0.0,
-            ddt_gz: ph.rhop0 * ph.gravity[2].abs() / ph.b,
-            rhop0: ph.rhop0,
-            inv_gamma: 1.0 / ph.gamma,
-            ddt_series: crate::sph::physics::series_coeffs(1.0 / ph.gamma),
-            sps_smag: 0.0,
-            sps_blin: 0.0,
-        };
+        let base = pair_base(&ph);
         let res: Vec<([f32; 3], f32, f32)> = (0..np)
             .into_par_iter()
             .map(|i| {
@@ -416,7 +420,11 @@ impl<D: Ddt> VrSim<D> {
                             if bound_j {
                                 near_bound = true;
                             } else {
-                                ar_ddt += self.ddt.term(&pc, &pair, dx[2]);
+                                ar_ddt += if SERIES {
+                                    self.ddt.term_series(&pc, &pair, dx[2])
+                                } else {
+                                    self.ddt.term(&pc, &pair, dx[2])
+                                };
                             }
                         }
                         if !bound_j {
@@ -630,6 +638,25 @@ impl<D: Ddt> VrSim<D> {
             "variable-resolution simulation stopped at step {} (t={}): {what}{detail}",
             self.step, self.time
         ))
+    }
+}
+
+/// The pair constants of the run that do not depend on h̄ (h, η² and the DDT coefficient are
+/// set per pair).
+fn pair_base(ph: &VrPhysics) -> PairConsts {
+    PairConsts {
+        h: 0.0,
+        eta2: 0.0,
+        cs0: ph.cs0,
+        visco_fluid: ph.visco,
+        visco_bound: ph.visco * ph.visco_bound_factor,
+        ddt_d: 0.0,
+        ddt_gz: ph.rhop0 * ph.gravity[2].abs() / ph.b,
+        rhop0: ph.rhop0,
+        inv_gamma: 1.0 / ph.gamma,
+        ddt_series: crate::sph::physics::series_coeffs(1.0 / ph.gamma),
+        sps_smag: 0.0,
+        sps_blin: 0.0,
     }
 }
 
