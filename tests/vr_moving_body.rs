@@ -172,7 +172,10 @@ fn moving_body_in_a_refined_box_stays_stable() {
         }
     }
     assert!(worst_body < 1e-5, "body off its motion by {worst_body}");
-    assert_eq!(inside, 0, "fluid particles inside the moving body; {report}");
+    assert_eq!(
+        inside, 0,
+        "fluid particles inside the moving body; {report}"
+    );
     // Kinetic energy of the water over the run.
     let ke = |r: &Run| -> Vec<(f64, f64)> {
         r.parts
@@ -237,7 +240,10 @@ fn moving_body_across_a_transition_band_stays_stable() {
     let (mlo, mhi) = masses
         .iter()
         .fold((f32::INFINITY, 0.0f32), |(a, b), &m| (a.min(m), b.max(m)));
-    assert!(mhi > 1.5 * mlo, "the body should straddle the band: masses {mlo} .. {mhi}");
+    assert!(
+        mhi > 1.5 * mlo,
+        "the body should straddle the band: masses {mlo} .. {mhi}"
+    );
     let mut inside = 0usize;
     for p in &vr.parts {
         assert!(

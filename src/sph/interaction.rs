@@ -4,10 +4,10 @@
 //! (rayon), writing only its own results: no atomics, no pair symmetry.
 use super::cells::{CellGrid, CellRanges, for_neighbour_rows};
 use super::kernel::Kernel;
+use super::kgc_pass::Sums;
 use super::physics::{Ddt, Pair, PairConsts, Viscosity};
 use crate::kgc::correction::Correction;
 use crate::kgc::gradient::Coeffs32;
-use super::kgc_pass::Sums;
 use rayon::prelude::*;
 
 /// Results of one force evaluation, per particle (same order as the particle arrays).
@@ -497,7 +497,9 @@ fn fluid_particle<
     } else {
         Coeffs32::default()
     };
-    (a.acc, a.ar, a.vd, a.sg, a.sdiv, a.shift_ok, tau_new, kgc_next)
+    (
+        a.acc, a.ar, a.vd, a.sg, a.sdiv, a.shift_ok, tau_new, kgc_next,
+    )
 }
 
 /// The p_i parts of the corrected pressure term of fluid particle i (docs/kgc.md §8), from its
@@ -592,7 +594,11 @@ pub fn compute<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction
         inp,
         pf: &scratch.pf,
         nb: &scratch.nb,
-        kgc: if carried { &inp.kgc[npb..] } else { &out.kgc[..] },
+        kgc: if carried {
+            &inp.kgc[npb..]
+        } else {
+            &out.kgc[..]
+        },
         w0,
         fourh2,
         thr,

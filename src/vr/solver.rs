@@ -896,7 +896,10 @@ mod tests {
                     let r = 2.0 * hb * n as f32 / 40.0;
                     let (w, fac, dwdh) = wendland_pair(r, r * r, hb, two_d);
                     assert!((w - k.w(r)).abs() <= 1e-5 * w0, "{two_d} {hb} {r}: w");
-                    assert!((fac - k.fac(r)).abs() <= 1e-5 * f0.abs(), "{two_d} {hb} {r}");
+                    assert!(
+                        (fac - k.fac(r)).abs() <= 1e-5 * f0.abs(),
+                        "{two_d} {hb} {r}"
+                    );
                     let wh = |h: f64| {
                         let (d, a) = if two_d { (2, 0.557) } else { (3, 0.41778) };
                         let q = r as f64 / h;
