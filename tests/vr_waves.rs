@@ -101,8 +101,8 @@ fn run(dir: &Path, def: &Path, dp: Option<&str>) -> Waves {
     }
 }
 
-/// Ignored in CI: about 2 minutes on the loaded 2-core box (VR 87 s, uniform 30 s wall:
-/// the VR integrator costs about 7x the uniform solver per particle and step, docs/vr.md §7).
+/// Ignored in CI: 2-3 minutes on the loaded 2-core box (two runs of 4.4 s simulated; the wall
+/// times it prints are not a timing, see `cargo bench --bench vr` and docs/vr.md §7).
 /// `cargo test --release --test vr_waves -- --ignored --nocapture`.
 #[test]
 #[ignore]
