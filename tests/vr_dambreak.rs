@@ -8,29 +8,9 @@
 //! use DBC walls (`-dbc`).
 mod common;
 
+use common::{output_text as text, path_str as s, surge_output as surge};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 use surge::io::bi4::{self, ArrayData};
-
-fn surge(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_surge"))
-        .args(args)
-        .output()
-        .expect("run surge")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "exit {:?}\n--- stdout\n{}\n--- stderr\n{}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
 
 fn def_dir() -> PathBuf {
     common::shared().join("dsph_cases/vresolution/01_DamBreak2D")

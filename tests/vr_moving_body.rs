@@ -7,29 +7,10 @@
 //! particle enters the body, and the kinetic energy the body puts into the water follows the
 //! uniform fine run's.
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+use common::{output_text as text, path_str as s, surge_output as surge};
 use std::time::Instant;
 use surge::compat::parts::{Snapshot, read_parts};
-
-fn surge(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_surge"))
-        .args(args)
-        .output()
-        .expect("run surge")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "exit {:?}\n--- stdout\n{}\n--- stderr\n{}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("utf-8 path")
-}
 
 fn def() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("xml_cases/MovingBoxVR2D_Def.xml")

@@ -7,30 +7,11 @@
 //! (`compat::measures::swl_surface_var`: Σ (m_j/ρ_j) W(h_j) < 0.4 with each particle's own mass
 //! and h), and the mean wave height and period by zero up-crossings.
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
+use common::{output_text as text, path_str as s, surge_output as surge};
 use std::time::Instant;
 use surge::compat::measures::{self, SwlGauge};
 use surge::compat::parts::read_parts;
-
-fn surge(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_surge"))
-        .args(args)
-        .output()
-        .expect("run surge")
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "exit {:?}\n--- stdout\n{}\n--- stderr\n{}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().expect("utf-8 path")
-}
 
 fn def() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("xml_cases/PistonTankVR2D_Def.xml")

@@ -106,3 +106,8 @@ pub fn f3(v: &serde_json::Value) -> [f64; 3] {
         a[2].as_f64().unwrap(),
     ]
 }
+
+/// A path as the `&str` argument of a command line (the test paths are UTF-8).
+pub fn path_str(p: &std::path::Path) -> &str {
+    p.to_str().expect("utf-8 path")
+}
