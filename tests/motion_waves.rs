@@ -19,7 +19,7 @@ use surge::cli::run::check_supported;
 use surge::io::solver_case::{LoadedCase, load_case};
 use surge::sph::config::RunConfig;
 use surge::sph::kernel::{Kernel, Wendland};
-use surge::sph::particles::{FLUID, MOVING, Particles};
+use surge::sph::particles::{MOVING, Particles};
 use surge::sph::sim::Physical;
 use surge::sph::{Stepper, build};
 
@@ -44,29 +44,8 @@ fn simulation(mut case: LoadedCase) -> (Box<dyn Stepper>, Physical) {
     cfg.dt_ini = case.dt_ini();
     cfg.dt_min = case.dt_min();
     let map = case.map_limits().unwrap();
-    let kind: Vec<u8> = case.idp.iter().map(|&i| case.kind_of(i) as u8).collect();
-    let npb = kind.iter().filter(|&&k| k != FLUID).count();
-    let p = Particles {
-        idp: std::mem::take(&mut case.idp),
-        kind,
-        pos: std::mem::take(&mut case.pos),
-        vel: std::mem::take(&mut case.vel),
-        rhop: std::mem::take(&mut case.rhop),
-        npb,
-        ..Particles::default()
-    };
-    let phys = Physical {
-        two_d: c.data2d,
-        h: c.h,
-        b: c.b,
-        gamma: c.gamma,
-        rhop0: c.rhop0,
-        cs0: c.cs0_64 as f32,
-        massbound: c.massbound,
-        massfluid: c.massfluid,
-        gravity: c.gravity,
-        dp: c.dp,
-    };
+    let p = case.take_particles().unwrap();
+    let phys = case.physical();
     let mut sim = build(cfg, phys, p, map, 0.0).unwrap();
     sim.set_specials(specials.motion, specials.damping);
     (sim, phys)

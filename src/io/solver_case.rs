@@ -208,6 +208,44 @@ pub struct LoadedCase {
 }
 
 impl LoadedCase {
+    /// The solver's physical constants of the case.
+    pub fn physical(&self) -> crate::sph::sim::Physical {
+        let c = &self.constants;
+        crate::sph::sim::Physical {
+            two_d: c.data2d,
+            h: c.h,
+            b: c.b,
+            gamma: c.gamma,
+            rhop0: c.rhop0,
+            cs0: c.cs0_64 as f32,
+            massbound: c.massbound,
+            massfluid: c.massfluid,
+            gravity: c.gravity,
+            dp: c.dp,
+        }
+    }
+
+    /// Moves the loaded particles into the solver's store (boundaries first, as in the file).
+    pub fn take_particles(&mut self) -> Result<crate::sph::particles::Particles> {
+        use crate::sph::particles::{FLUID, Particles};
+        let kind: Vec<u8> = self.idp.iter().map(|&i| self.kind_of(i) as u8).collect();
+        let npb = kind.iter().filter(|&&k| k != FLUID).count();
+        if kind[..npb].contains(&FLUID) {
+            return Err(Error::Generation(
+                "internal error: the loaded particles do not have the boundaries first".into(),
+            ));
+        }
+        Ok(Particles {
+            idp: std::mem::take(&mut self.idp),
+            kind,
+            pos: std::mem::take(&mut self.pos),
+            vel: std::mem::take(&mut self.vel),
+            rhop: std::mem::take(&mut self.rhop),
+            npb,
+            ..Particles::default()
+        })
+    }
+
     /// Total particles of the case (CaseNp).
     pub fn np(&self) -> u64 {
         self.counts.iter().sum()

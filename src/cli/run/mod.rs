@@ -29,9 +29,7 @@ use crate::io::part_output::{PartWriter, RunHeader, WriterOptions};
 use crate::io::run_logs::{self, RunOut, RunPartsCsv, thousands};
 use crate::io::solver_case::{self, load_case, load_restart};
 use crate::sph::config::RunConfig;
-use crate::sph::particles::{FLUID, Particles};
 use crate::sph::run::StopReason;
-use crate::sph::sim::Physical;
 use crate::sph::{self, Stepper};
 use console::{Log, Progress, Tracked};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -254,38 +252,9 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
     log.line("**Initial state of particles is loaded")?;
     // Particles (Idp order: boundaries first).
     let rss0 = rss_bytes();
-    let kind: Vec<u8> = case.idp.iter().map(|&i| case.kind_of(i) as u8).collect();
-    let npb = kind.iter().filter(|&&k| k != FLUID).count();
-    if kind[..npb].contains(&FLUID) {
-        return Err(Error::Generation(
-            "internal error: the loaded particles do not have the boundaries first".into(),
-        ));
-    }
-    let particles = Particles {
-        idp: std::mem::take(&mut case.idp),
-        kind,
-        pos: std::mem::take(&mut case.pos),
-        vel: std::mem::take(&mut case.vel),
-        rhop: std::mem::take(&mut case.rhop),
-        vel_m1: Vec::new(),
-        rhop_m1: Vec::new(),
-        pos_m1: Vec::new(),
-        tau: Vec::new(),
-        npb,
-    };
+    let particles = case.take_particles()?;
     let np0 = particles.len() as u64;
-    let phys = Physical {
-        two_d: c.data2d,
-        h: c.h,
-        b: c.b,
-        gamma: c.gamma,
-        rhop0: c.rhop0,
-        cs0: c.cs0_64 as f32,
-        massbound: c.massbound,
-        massfluid: c.massfluid,
-        gravity: c.gravity,
-        dp: c.dp,
-    };
+    let phys = case.physical();
     // Configuration lines.
     let scell = 2.0 * c.h as f64;
     let ncells = [0, 1, 2].map(|a| {
