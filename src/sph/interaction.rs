@@ -4,6 +4,7 @@
 //! (rayon), writing only its own results: no atomics, no pair symmetry.
 use super::cells::{CellGrid, CellRanges, for_neighbour_rows};
 use super::kernel::Kernel;
+use super::pair_batch::{self, Lanes};
 use super::physics::{Ddt, Pair, PairConsts, Viscosity};
 use crate::kgc::correction::Correction;
 use rayon::prelude::*;
@@ -57,11 +58,11 @@ pub struct Input<'a> {
 #[derive(Debug, Clone, Copy, Default)]
 #[repr(C, align(32))]
 pub struct NbData {
-    vel: [f32; 3],
-    rhop: f32,
+    pub(super) vel: [f32; 3],
+    pub(super) rhop: f32,
     pub(super) inv_rho: f32,
     pub(super) p_rho: f32,
-    tensile: f32,
+    pub(super) tensile: f32,
     _pad: f32,
 }
 
@@ -100,6 +101,8 @@ pub(super) struct Worker {
     /// The pairs of one particle, kept between the loops of the corrected solver
     /// (src/sph/kgc_pass.rs; empty without KGC).
     pub(super) geo: Vec<Geo>,
+    /// The gathered pairs of the batched path (src/sph/pair_batch.rs).
+    pub(super) lanes: Lanes,
 }
 
 impl Worker {
@@ -110,6 +113,7 @@ impl Worker {
             bound: Vec::new(),
             buf: Vec::new(),
             geo: Vec::new(),
+            lanes: Lanes::default(),
         }
     }
 
@@ -303,10 +307,10 @@ pub fn tensile_r(p: f32, rho: f32) -> f32 {
 #[derive(Clone, Copy)]
 pub(super) struct Acc {
     pub(super) acc: [f32; 3],
-    ar: f32,
-    vd: f32,
-    ddt_sum: f32,
-    has_bound: bool,
+    pub(super) ar: f32,
+    pub(super) vd: f32,
+    pub(super) ddt_sum: f32,
+    pub(super) has_bound: bool,
     sg: [f32; 3],
     sdiv: f32,
     shift_ok: bool,
@@ -319,8 +323,8 @@ type FluidOut = ([f32; 3], f32, f32, [f32; 3], f32, bool, [f32; 6]);
 /// Shared per-evaluation values of the fluid pass.
 pub(super) struct Ctx<'a, K, V, D> {
     pub(super) k: K,
-    visc: V,
-    ddt: D,
+    pub(super) visc: V,
+    pub(super) ddt: D,
     pub(super) inp: &'a Input<'a>,
     pub(super) pf: &'a Soa,
     pub(super) nb: &'a [NbData],
@@ -336,7 +340,7 @@ pub(super) struct FocalI {
     pub(super) di: NbData,
     tau_i: [f32; 6],
     pub(super) mass_j: f32,
-    visco: f32,
+    pub(super) visco: f32,
 }
 
 impl FocalI {
@@ -518,6 +522,8 @@ fn fluid_particle<
     const SHIFT: bool,
     const SERIES: bool,
     C: Correction,
+    const BATCH: bool,
+    const AVX2: bool,
 >(
     cx: &Ctx<K, V, D>,
     w: &mut Worker,
@@ -538,6 +544,22 @@ fn fluid_particle<
     };
     if C::ENABLED {
         super::kgc_pass::corrected_particle::<K, V, D, SHIFT, SERIES, C>(cx, w, i, &mut a);
+    } else if BATCH && pair_batch::supported::<V, D, SHIFT, SERIES, C>() {
+        // The same sums, gathered into lanes (src/sph/pair_batch.rs).
+        let Worker {
+            fluid,
+            bound,
+            buf,
+            lanes,
+            ..
+        } = w;
+        let (pi, pfi) = (inp.pos[i], [cx.pf.x[i], cx.pf.y[i], cx.pf.z[i]]);
+        let fi = FocalI::new::<K, V, D, false>(cx, i);
+        let ch = lanes.gather(cx.pf, inp.pos, cx.nb, pi, pfi, fluid, cx.thr, buf);
+        pair_batch::fluid_lanes_on::<K, V, D, false, SERIES, AVX2>(cx, &fi, ch, &mut a);
+        let fi = FocalI::new::<K, V, D, true>(cx, i);
+        let ch = lanes.gather(cx.pf, inp.pos, cx.nb, pi, pfi, bound, cx.thr, buf);
+        pair_batch::fluid_lanes_on::<K, V, D, true, SERIES, AVX2>(cx, &fi, ch, &mut a);
     } else {
         let Worker {
             fluid, bound, buf, ..
@@ -567,6 +589,18 @@ pub fn compute<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction
     ddt: D,
     inp: &Input,
     out: &mut Forces,
+) {
+    compute_on::<K, V, D, SHIFT, C>(k, visc, ddt, inp, out, PairPath::Auto)
+}
+
+/// [`compute`] with the form of the pair loop given (tests and benchmarks compare them).
+pub fn compute_on<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction>(
+    k: K,
+    visc: V,
+    ddt: D,
+    inp: &Input,
+    out: &mut Forces,
+    path: PairPath,
 ) {
     let np = inp.pos.len();
     out.ace.resize(np, [0.0; 3]);
@@ -633,52 +667,10 @@ pub fn compute<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction
         thr,
     };
 
-    // Boundary particles: continuity and dt term from fluid neighbours only (§6.1).
     let (ace_b, ace_f) = out.ace.split_at_mut(npb);
     let (ar_b, ar_f) = out.ar.split_at_mut(npb);
     let (vd_b, vd_f) = out.visc_dt.split_at_mut(npb);
     ace_b.par_iter_mut().for_each(|a| *a = [0.0; 3]);
-    ar_b.par_iter_mut()
-        .zip(vd_b.par_iter_mut())
-        .enumerate()
-        .with_min_len(256)
-        .for_each_init(Worker::new, |w, (i, (ar, vd))| {
-            w.set_cell(inp, inp.grid.coords(inp.pos[i]), false);
-            let pi = inp.pos[i];
-            let di = cx.nb[i];
-            let pfi = [cx.pf.x[i], cx.pf.y[i], cx.pf.z[i]];
-            let (nb, pos) = (cx.nb, inp.pos);
-            let (eta2, massfluid) = (inp.c.eta2, inp.massfluid);
-            let mut s_ar = 0.0f32;
-            let mut s_vd = 0.0f32;
-            let Worker { fluid, buf, .. } = w;
-            for row in fluid.iter() {
-                let q = [
-                    pfi[0] - row.shf[0],
-                    pfi[1] - row.shf[1],
-                    pfi[2] - row.shf[2],
-                ];
-                let n = filter(cx.pf, row, q, thr, buf);
-                let cand: &[u32] = &buf[..n];
-                let sh = row.sh;
-                for &j in cand {
-                    let j = j as usize;
-                    if let Some((p, ..)) =
-                        make_pair(&cx.k, fourh2, eta2, pi, &di, pos[j], &nb[j], sh, massfluid)
-                    {
-                        s_vd = s_vd.max(p.dot * p.inv_r2eta);
-                        s_ar += p.mass_j
-                            * (p.dv[0] * p.fr[0] + p.dv[1] * p.fr[1] + p.dv[2] * p.fr[2])
-                            * (p.rho_i * p.inv_rho_j);
-                    }
-                }
-            }
-            *ar = s_ar;
-            *vd = s_vd;
-        });
-
-    // Fluid particles: both passes. Each particle's sums run in a fixed order whatever the
-    // thread count.
     let outs = FluidOuts {
         ace: ace_f,
         ar: ar_f,
@@ -688,12 +680,190 @@ pub fn compute<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction
         shift_ok: &mut out.shift_ok,
         tau_new: &mut out.tau_new,
     };
-    if D::ENABLED && super::physics::series_ok(&inp.c) {
-        fluid_pass::<K, V, D, SHIFT, true, C>(&cx, outs);
-    } else {
-        fluid_pass::<K, V, D, SHIFT, false, C>(&cx, outs);
+    // The form of the pair loop, chosen once per evaluation.
+    let avx2 = path == PairPath::Auto && has_avx2_fma();
+    match (path == PairPath::Scalar, avx2) {
+        (true, _) => passes::<K, V, D, SHIFT, C, false, false>(&cx, ar_b, vd_b, outs),
+        (false, false) => passes::<K, V, D, SHIFT, C, true, false>(&cx, ar_b, vd_b, outs),
+        (false, true) => passes::<K, V, D, SHIFT, C, true, true>(&cx, ar_b, vd_b, outs),
     }
     out.scratch = scratch;
+}
+
+/// Which form of the pair loop [`compute_on`] runs: [`PairPath::Auto`] (what [`compute`]
+/// does) everywhere but in the tests and benchmarks that compare the forms.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PairPath {
+    /// The batched lanes (src/sph/pair_batch.rs) where the options have a batched form, with
+    /// the AVX2 + FMA build where the CPU has them; the scalar loop otherwise.
+    #[default]
+    Auto,
+    /// The scalar pair loop, baseline instruction set (for tests and benchmarks only).
+    Scalar,
+    /// The batched lanes on the baseline instruction set (for tests and benchmarks only).
+    BatchBaseline,
+}
+
+/// True when the CPU runs the `avx2,fma` builds of the passes.
+fn has_avx2_fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// Both passes in one form: `BATCH` the lanes where supported, `AVX2` the `avx2,fma` build
+/// (set only after [`has_avx2_fma`]).
+fn passes<
+    K: Kernel,
+    V: Viscosity,
+    D: Ddt,
+    const SHIFT: bool,
+    C: Correction,
+    const BATCH: bool,
+    const AVX2: bool,
+>(
+    cx: &Ctx<K, V, D>,
+    ar_b: &mut [f32],
+    vd_b: &mut [f32],
+    outs: FluidOuts,
+) {
+    // Boundary particles: continuity and dt term from fluid neighbours only (§6.1).
+    ar_b.par_iter_mut()
+        .zip(vd_b.par_iter_mut())
+        .enumerate()
+        .with_min_len(256)
+        .for_each_init(Worker::new, |w, (i, (ar, vd))| {
+            (*ar, *vd) = bound_particle_on::<K, V, D, BATCH, AVX2>(cx, w, i);
+        });
+
+    // Fluid particles: both passes. Each particle's sums run in a fixed order whatever the
+    // thread count.
+    if D::ENABLED && super::physics::series_ok(&cx.inp.c) {
+        fluid_pass::<K, V, D, SHIFT, true, C, BATCH, AVX2>(cx, outs);
+    } else {
+        fluid_pass::<K, V, D, SHIFT, false, C, BATCH, AVX2>(cx, outs);
+    }
+}
+
+/// (dρ/dt, dt term) of boundary particle `i` in the form `BATCH`, `AVX2` (see [`passes`]).
+#[inline(always)]
+fn bound_particle_on<K: Kernel, V: Viscosity, D: Ddt, const BATCH: bool, const AVX2: bool>(
+    cx: &Ctx<K, V, D>,
+    w: &mut Worker,
+    i: usize,
+) -> (f32, f32) {
+    #[cfg(target_arch = "x86_64")]
+    if AVX2 {
+        // SAFETY: AVX2 is set only where `compute_on` detected avx2 and fma on this CPU.
+        return unsafe { bound_particle_avx2::<K, V, D, BATCH>(cx, w, i) };
+    }
+    bound_particle::<K, V, D, BATCH, false>(cx, w, i)
+}
+
+/// [`bound_particle`] compiled for AVX2 + FMA (the lanes become 8-wide).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn bound_particle_avx2<K: Kernel, V: Viscosity, D: Ddt, const BATCH: bool>(
+    cx: &Ctx<K, V, D>,
+    w: &mut Worker,
+    i: usize,
+) -> (f32, f32) {
+    bound_particle::<K, V, D, BATCH, true>(cx, w, i)
+}
+
+/// Continuity and dt term of boundary particle `i` from its fluid neighbours (§6.1).
+#[inline(always)]
+fn bound_particle<K: Kernel, V: Viscosity, D: Ddt, const BATCH: bool, const AVX2: bool>(
+    cx: &Ctx<K, V, D>,
+    w: &mut Worker,
+    i: usize,
+) -> (f32, f32) {
+    let inp = cx.inp;
+    w.set_cell(inp, inp.grid.coords(inp.pos[i]), false);
+    let pi = inp.pos[i];
+    let di = cx.nb[i];
+    let pfi = [cx.pf.x[i], cx.pf.y[i], cx.pf.z[i]];
+    let (nb, pos) = (cx.nb, inp.pos);
+    let (eta2, massfluid) = (inp.c.eta2, inp.massfluid);
+    let Worker {
+        fluid, buf, lanes, ..
+    } = w;
+    if BATCH {
+        let ch = lanes.gather(cx.pf, pos, nb, pi, pfi, fluid, cx.thr, buf);
+        return pair_batch::bound_lanes_on::<K, AVX2>(&cx.k, &inp.c, cx.fourh2, &di, massfluid, ch);
+    }
+    let mut s_ar = 0.0f32;
+    let mut s_vd = 0.0f32;
+    for row in fluid.iter() {
+        let q = [
+            pfi[0] - row.shf[0],
+            pfi[1] - row.shf[1],
+            pfi[2] - row.shf[2],
+        ];
+        let n = filter(cx.pf, row, q, cx.thr, buf);
+        let cand: &[u32] = &buf[..n];
+        let sh = row.sh;
+        for &j in cand {
+            let j = j as usize;
+            if let Some((p, ..)) = make_pair(
+                &cx.k, cx.fourh2, eta2, pi, &di, pos[j], &nb[j], sh, massfluid,
+            ) {
+                s_vd = s_vd.max(p.dot * p.inv_r2eta);
+                s_ar += p.mass_j
+                    * (p.dv[0] * p.fr[0] + p.dv[1] * p.fr[1] + p.dv[2] * p.fr[2])
+                    * (p.rho_i * p.inv_rho_j);
+            }
+        }
+    }
+    (s_ar, s_vd)
+}
+
+/// All sums of fluid particle `i` in the form `BATCH`, `AVX2` (see [`passes`]).
+#[inline(always)]
+fn fluid_particle_on<
+    K: Kernel,
+    V: Viscosity,
+    D: Ddt,
+    const SHIFT: bool,
+    const SERIES: bool,
+    C: Correction,
+    const BATCH: bool,
+    const AVX2: bool,
+>(
+    cx: &Ctx<K, V, D>,
+    w: &mut Worker,
+    i: usize,
+) -> FluidOut {
+    #[cfg(target_arch = "x86_64")]
+    if AVX2 {
+        // SAFETY: AVX2 is set only where `compute_on` detected avx2 and fma on this CPU.
+        return unsafe { fluid_particle_avx2::<K, V, D, SHIFT, SERIES, C, BATCH>(cx, w, i) };
+    }
+    fluid_particle::<K, V, D, SHIFT, SERIES, C, BATCH, false>(cx, w, i)
+}
+
+/// [`fluid_particle`] compiled for AVX2 + FMA (the lanes become 8-wide).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn fluid_particle_avx2<
+    K: Kernel,
+    V: Viscosity,
+    D: Ddt,
+    const SHIFT: bool,
+    const SERIES: bool,
+    C: Correction,
+    const BATCH: bool,
+>(
+    cx: &Ctx<K, V, D>,
+    w: &mut Worker,
+    i: usize,
+) -> FluidOut {
+    fluid_particle::<K, V, D, SHIFT, SERIES, C, BATCH, true>(cx, w, i)
 }
 
 /// Output slices of the fluid pass (`ace`, `ar`, `vd` from npb on; the others whole).
@@ -715,6 +885,8 @@ fn fluid_pass<
     const SHIFT: bool,
     const SERIES: bool,
     C: Correction,
+    const BATCH: bool,
+    const AVX2: bool,
 >(
     cx: &Ctx<K, V, D>,
     o: FluidOuts,
@@ -737,7 +909,8 @@ fn fluid_pass<
             .enumerate()
             .with_min_len(256)
             .for_each_init(Worker::new, |w, (ii, ((acc, ar), vd))| {
-                let (a, r, v, ..) = fluid_particle::<K, V, D, SHIFT, SERIES, C>(cx, w, ii + npb);
+                let (a, r, v, ..) =
+                    fluid_particle_on::<K, V, D, SHIFT, SERIES, C, BATCH, AVX2>(cx, w, ii + npb);
                 *acc = a;
                 *ar = r;
                 *vd = v;
@@ -748,7 +921,7 @@ fn fluid_pass<
             .into_par_iter()
             .with_min_len(256)
             .map_init(Worker::new, |w, ii| {
-                fluid_particle::<K, V, D, SHIFT, SERIES, C>(cx, w, ii + npb)
+                fluid_particle_on::<K, V, D, SHIFT, SERIES, C, BATCH, AVX2>(cx, w, ii + npb)
             })
             .collect();
         for (ii, (acc, r, v, g, div, ok, tau)) in results.into_iter().enumerate() {

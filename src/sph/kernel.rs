@@ -31,6 +31,17 @@ pub trait Kernel: Copy + Send + Sync + 'static {
     fn fac_inv(&self, r: f32, _inv_r: f32) -> f32 {
         self.fac(r)
     }
+    /// [`Kernel::fac_tensile_inv`] without a branch (both arms evaluated, then a select), for
+    /// the batched lanes (src/sph/pair_batch.rs); the same values.
+    #[inline(always)]
+    fn fac_tensile_sel(&self, r: f32, inv_r: f32) -> (f32, f32) {
+        self.fac_tensile_inv(r, inv_r)
+    }
+    /// [`Kernel::fac_inv`] without a branch.
+    #[inline(always)]
+    fn fac_sel(&self, r: f32, inv_r: f32) -> f32 {
+        self.fac_inv(r, inv_r)
+    }
 }
 
 /// Wendland C2: W = αD (1+2q)(1−q/2)⁴, fac = βD (1−q/2)³ (spec §3.1).
@@ -186,6 +197,31 @@ impl Kernel for Cubic {
         let f = w * self.inv_wdp;
         let f2 = f * f;
         (fac, f2 * f2)
+    }
+    #[inline(always)]
+    fn fac_tensile_sel(&self, r: f32, inv_r: f32) -> (f32, f32) {
+        // The two arms of `fac_tensile_inv`, the same operations, selected on r > h.
+        let q = r * self.inv_h;
+        let wq = 2.0 - q;
+        let (fac_o, w_o) = (self.c2 * wq * wq * inv_r, self.a24 * wq * wq * wq);
+        let (fac_i, w_i) = (
+            (self.c1 + self.d1 * q) * self.inv_h,
+            self.a2 * (1.0 - 1.5 * q * q + 0.75 * q * q * q),
+        );
+        let outer = r > self.h;
+        let fac = if outer { fac_o } else { fac_i };
+        let w = if outer { w_o } else { w_i };
+        let f = w * self.inv_wdp;
+        let f2 = f * f;
+        (fac, f2 * f2)
+    }
+    #[inline(always)]
+    fn fac_sel(&self, r: f32, inv_r: f32) -> f32 {
+        let q = r * self.inv_h;
+        let wq = 2.0 - q;
+        let fac_o = self.c2 * wq * wq * inv_r;
+        let fac_i = (self.c1 + self.d1 * q) * self.inv_h;
+        if r > self.h { fac_o } else { fac_i }
     }
 }
 

@@ -12,6 +12,7 @@ pub mod eos;
 pub mod interaction;
 pub mod kernel;
 mod kgc_pass;
+mod pair_batch;
 pub mod particles;
 pub mod periodic;
 pub mod physics;
@@ -58,6 +59,11 @@ pub trait Stepper: Send {
     );
     /// Marks slip walls by Idp (`KgcSlipMkBound`, with `KgcWalls=1`; src/sph/kgc_walls.rs).
     fn set_kgc_slip(&mut self, slip: Vec<bool>);
+    /// The forces at the current state computed with the pair loop in form `path`, without
+    /// advancing (tests that compare the forms; None for solvers without the choice).
+    fn forces_on(&mut self, _path: interaction::PairPath) -> Option<&interaction::Forces> {
+        None
+    }
 }
 
 impl<K: Kernel, V: Viscosity, D: Ddt, const SH: bool, C: Correction> Stepper
@@ -105,6 +111,13 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SH: bool, C: Correction> Stepper
     }
     fn set_kgc_slip(&mut self, slip: Vec<bool>) {
         Sim::set_kgc_slip(self, slip)
+    }
+    fn forces_on(&mut self, path: interaction::PairPath) -> Option<&interaction::Forces> {
+        let keep = self.pair_path();
+        self.set_pair_path(path);
+        self.forces_now();
+        self.set_pair_path(keep);
+        Some(self.forces_ref())
     }
 }
 

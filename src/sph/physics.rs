@@ -50,6 +50,14 @@ pub trait Viscosity: Copy + Send + Sync + 'static {
     fn ace(&self, c: &PairConsts, visco: f32, p: &Pair) -> [f32; 3];
 }
 
+/// `x` where `cond`, else 0, as a bit mask: no branch that the optimiser could recreate (it
+/// sinks the division of a select's arm into a branch, which stops the batched lanes of
+/// src/sph/pair_batch.rs from vectorising). The same value as `if cond { x } else { 0.0 }`.
+#[inline(always)]
+pub fn keep_if(cond: bool, x: f32) -> f32 {
+    f32::from_bits(x.to_bits() & (cond as u32).wrapping_neg())
+}
+
 /// Artificial viscosity (Monaghan 1992), only for approaching pairs, with the constant c0.
 #[derive(Debug, Clone, Copy)]
 pub struct Artificial;
@@ -57,13 +65,11 @@ pub struct Artificial;
 impl Viscosity for Artificial {
     #[inline(always)]
     fn ace(&self, c: &PairConsts, visco: f32, p: &Pair) -> [f32; 3] {
-        if p.dot >= 0.0 {
-            return [0.0; 3];
-        }
+        // Branch-free (a select on v_ij·r_ij < 0) so that the batched lanes vectorise.
         let amubar = c.h * p.dot * p.inv_r2eta;
         let robar = (p.rho_i + p.rho_j) * 0.5;
         let pi_visc = -visco * c.cs0 * amubar / robar;
-        let s = -p.mass_j * pi_visc;
+        let s = keep_if(p.dot < 0.0, -p.mass_j * pi_visc);
         [s * p.fr[0], s * p.fr[1], s * p.fr[2]]
     }
 }
@@ -119,6 +125,8 @@ pub fn sps_tau(c: &PairConsts, s: [f32; 6], rho: f32) -> [f32; 6] {
 pub trait Ddt: Copy + Send + Sync + 'static {
     const ENABLED: bool;
     const BOUND_CANCELS: bool;
+    /// `term` calls `powf` where [`series_ok`] fails (no batched form then).
+    const POWF: bool = false;
     /// Contribution of fluid neighbour j (z_i − z_j needed by Fourtakas).
     fn term(&self, c: &PairConsts, p: &Pair, dz: f32) -> f32;
     /// `term` for an evaluation where [`series_ok`] holds: the same value without the `powf`
@@ -212,6 +220,7 @@ pub struct Fourtakas;
 impl Ddt for Fourtakas {
     const ENABLED: bool = true;
     const BOUND_CANCELS: bool = true;
+    const POWF: bool = true;
     #[inline(always)]
     fn term(&self, c: &PairConsts, p: &Pair, dz: f32) -> f32 {
         fourtakas::<false>(c, p, dz)
@@ -228,6 +237,7 @@ pub struct FourtakasFull;
 impl Ddt for FourtakasFull {
     const ENABLED: bool = true;
     const BOUND_CANCELS: bool = false;
+    const POWF: bool = true;
     #[inline(always)]
     fn term(&self, c: &PairConsts, p: &Pair, dz: f32) -> f32 {
         fourtakas::<false>(c, p, dz)

@@ -4,7 +4,7 @@
 use super::cells::{CellGrid, CellRanges};
 use super::config::{RunConfig, StepAlgorithm};
 use super::eos::Tait;
-use super::interaction::{self, Forces, Input};
+use super::interaction::{self, Forces, Input, PairPath};
 use super::kernel::Kernel;
 use super::particles::{FLUID, Particles, Scratch};
 use super::periodic::Periodicity;
@@ -126,6 +126,10 @@ pub struct Sim<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction
     p_rho: Vec<f32>,
     tensile: Vec<f32>,
     forces: Forces,
+    /// The form of the pair loop: [`PairPath::Auto`], or what the environment variable
+    /// `SURGE_PAIR_PATH` (`scalar` or `batch-baseline`, for tests and benchmarks only) or
+    /// [`Sim::set_pair_path`] asks for.
+    pair_path: PairPath,
     motive: Vec<u8>,
     keys: Vec<u32>,
     perm: Vec<u32>,
@@ -243,6 +247,7 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
             p_rho: Vec::new(),
             tensile: Vec::new(),
             forces: Forces::default(),
+            pair_path: pair_path_from_env(),
             motive: vec![0; n],
             keys: Vec::new(),
             perm: Vec::new(),
@@ -369,12 +374,13 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
                 .for_each(|((t, &p), &r)| *t = interaction::tensile_r(p, r));
         }
         let mut forces = std::mem::take(&mut self.forces);
-        interaction::compute::<K, V, D, SHIFT, C>(
+        interaction::compute_on::<K, V, D, SHIFT, C>(
             self.kernel,
             self.visc,
             self.ddt,
             &self.input(),
             &mut forces,
+            self.pair_path,
         );
         self.forces = forces;
         if V::SPS {
@@ -382,6 +388,21 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
             let npb = self.p.npb;
             self.p.tau[npb..].copy_from_slice(&self.forces.tau_new[npb..]);
         }
+    }
+
+    /// Sets the form of the pair loop (tests and benchmarks that compare the forms).
+    pub fn set_pair_path(&mut self, path: PairPath) {
+        self.pair_path = path;
+    }
+
+    /// The form of the pair loop in use.
+    pub fn pair_path(&self) -> PairPath {
+        self.pair_path
+    }
+
+    /// The forces of the last evaluation.
+    pub fn forces_ref(&self) -> &Forces {
+        &self.forces
     }
 
     /// Evaluates the forces at the current state without advancing (operator tests, tools).
@@ -789,4 +810,14 @@ fn out_motive(
         return OUT_MOV;
     }
     0
+}
+
+/// `SURGE_PAIR_PATH` (for tests and benchmarks only): `scalar` forces the scalar pair loop,
+/// `batch-baseline` the batched lanes without AVX2; unset (or `auto`) is [`PairPath::Auto`].
+fn pair_path_from_env() -> PairPath {
+    match std::env::var("SURGE_PAIR_PATH").as_deref() {
+        Ok("scalar") => PairPath::Scalar,
+        Ok("batch-baseline") => PairPath::BatchBaseline,
+        _ => PairPath::Auto,
+    }
 }
