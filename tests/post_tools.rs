@@ -799,3 +799,51 @@ fn vorticity_of_a_rigid_rotation() {
         );
     }
 }
+
+#[test]
+fn dirdata_of_a_run_folder_reads_its_data_subfolder() {
+    // DualSPHysics's VRes scripts pass `-dirdata <dirout>` (their zones are in
+    // <dirout>/data_vresNN); surge writes such a run as one case in <dirout>/data. Given a
+    // folder without Part files whose data/ has them, the tools read data/ and say so; the
+    // output is the same file as with `-dirdata <dirout>/data`.
+    let run = ref_run();
+    let tmp = tempfile::tempdir().unwrap();
+    let a = tmp.path().join("a/Fluid");
+    let b = tmp.path().join("b/Fluid");
+    let o = common::surge_output(&[
+        "partvtk",
+        "-dirdata",
+        common::path_str(&run),
+        "-savevtk",
+        common::path_str(&a),
+        "-last:10",
+    ]);
+    let text = common::output_text(&o);
+    assert!(o.status.success(), "{text}");
+    assert!(text.contains("holds no Part files; reading"), "{text}");
+    let data = run.join("data");
+    ok(&[
+        "partvtk",
+        "-dirdata",
+        common::path_str(&data),
+        "-savevtk",
+        common::path_str(&b),
+        "-last:10",
+    ]);
+    for part in ["Fluid_0000.vtk", "Fluid_0010.vtk"] {
+        let fa = std::fs::read(a.with_file_name(part)).unwrap();
+        let fb = std::fs::read(b.with_file_name(part)).unwrap();
+        assert!(!fa.is_empty() && fa == fb, "{part} differs");
+    }
+    // A folder with neither Part files nor a data/ subfolder stays an error.
+    let empty = tmp.path().join("empty");
+    std::fs::create_dir_all(&empty).unwrap();
+    let o = common::surge_output(&[
+        "partvtk",
+        "-dirdata",
+        common::path_str(&empty),
+        "-savevtk",
+        common::path_str(&a),
+    ]);
+    assert!(!o.status.success());
+}

@@ -44,12 +44,33 @@ const NEXT: &[&str] = &[
     "pointspos",
 ];
 
+/// The directory `-dirdata <dir>` names, or `<dir>/data` when `<dir>` holds no Part files and
+/// `<dir>/data` does: DualSPHysics writes a variable-resolution run's zones to
+/// `<dir>/data_vresNN/` and its scripts pass `-dirdata <dir>`; surge runs such a case as one
+/// Eulerian case (docs/vr.md §6) whose Part files are in `<dir>/data/`. A note says so.
+fn data_dir(d: &std::path::Path, tool: &str) -> PathBuf {
+    let has_parts = |p: &std::path::Path| {
+        p.join("Part_Head.ibi4").is_file() || p.join("Part_0000.bi4").is_file()
+    };
+    let sub = d.join("data");
+    if !has_parts(d) && has_parts(&sub) {
+        eprintln!(
+            "{tool}: note: {} holds no Part files; reading {} (surge writes a VRes case's \
+             Part files there: one Eulerian case instead of DualSPHysics's data_vresNN zones)",
+            d.display(),
+            sub.display()
+        );
+        return sub;
+    }
+    d.to_path_buf()
+}
+
 /// Input, `-first`, `-last`, filters and `-filexml` shared by the post-processing tools.
 pub(super) type Common = (Input, Option<u32>, Option<u32>, Filters, Option<PathBuf>);
 
 pub(super) fn common(a: &DsphArgs, tool: &str) -> Result<Common> {
     let input = match (a.get("dirdata"), a.get("filedata")) {
-        (Some(Some(d)), None) => Input::Dir(d.into()),
+        (Some(Some(d)), None) => Input::Dir(data_dir(std::path::Path::new(d), tool)),
         (None, Some(Some(f))) => Input::File(f.into()),
         (Some(_), Some(_)) => {
             return Err(Error::Usage(format!(
