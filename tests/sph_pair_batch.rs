@@ -46,16 +46,27 @@ fn compare(name: &str, sim: &mut dyn Stepper) -> (f32, f32) {
     // The baseline (SSE2) and the AVX2 builds run the same f32 operations in the same order
     // (Rust never contracts a·b + c into an FMA): identical bits.
     for i in 0..n {
-        assert_eq!(b.ace[i].map(f32::to_bits), a.ace[i].map(f32::to_bits), "{name} ace {i}");
+        assert_eq!(
+            b.ace[i].map(f32::to_bits),
+            a.ace[i].map(f32::to_bits),
+            "{name} ace {i}"
+        );
         assert_eq!(b.ar[i].to_bits(), a.ar[i].to_bits(), "{name} ar {i}");
-        assert_eq!(b.visc_dt[i].to_bits(), a.visc_dt[i].to_bits(), "{name} vd {i}");
+        assert_eq!(
+            b.visc_dt[i].to_bits(),
+            a.visc_dt[i].to_bits(),
+            "{name} vd {i}"
+        );
     }
     // Each pair term of the lanes is bitwise the scalar one, so the dt term (a max, which
     // does not depend on the order) is identical.
     for i in 0..n {
         assert_eq!(s.visc_dt[i], b.visc_dt[i], "{name} visc_dt of particle {i}");
     }
-    assert!(max_abs(s.visc_dt.iter().copied()) > 0.0, "{name}: no motion yet");
+    assert!(
+        max_abs(s.visc_dt.iter().copied()) > 0.0,
+        "{name}: no motion yet"
+    );
     // ace and ar differ only by the summation order of the ~30-120 terms of a particle: the
     // f32 rounding of a sum of n terms is bounded by n·ε·Σ|term| (ε = 6e-8), and the terms of
     // a particle are at most of the order of the largest value of the field (a wall-adjacent
@@ -71,9 +82,17 @@ fn compare(name: &str, sim: &mut dyn Stepper) -> (f32, f32) {
         }
         e_ar = e_ar.max((s.ar[i] - b.ar[i]).abs() / ar_scale);
     }
-    eprintln!("{name}: {n} particles, max |Δace|/max|ace| = {e_ace:.2e}, max |Δar|/max|ar| = {e_ar:.2e}");
-    assert!(e_ace < 2e-5, "{name}: ace differs by {e_ace:e} of its largest value");
-    assert!(e_ar < 2e-5, "{name}: ar differs by {e_ar:e} of its largest value");
+    eprintln!(
+        "{name}: {n} particles, max |Δace|/max|ace| = {e_ace:.2e}, max |Δar|/max|ar| = {e_ar:.2e}"
+    );
+    assert!(
+        e_ace < 2e-5,
+        "{name}: ace differs by {e_ace:e} of its largest value"
+    );
+    assert!(
+        e_ar < 2e-5,
+        "{name}: ar differs by {e_ar:e} of its largest value"
+    );
     (e_ace, e_ar)
 }
 

@@ -28,8 +28,13 @@ use crate::kgc::correction::Correction;
 pub(super) const L: usize = 8;
 
 /// Whether the combination of options has a batched form (a compile-time constant).
-pub(super) const fn supported<V: Viscosity, D: Ddt, const SHIFT: bool, const SERIES: bool, C: Correction>()
--> bool {
+pub(super) const fn supported<
+    V: Viscosity,
+    D: Ddt,
+    const SHIFT: bool,
+    const SERIES: bool,
+    C: Correction,
+>() -> bool {
     !V::SPS && !SHIFT && !C::ENABLED && (SERIES || !D::POWF)
 }
 
@@ -62,9 +67,9 @@ impl Chunk {
 
     #[inline(always)]
     fn set(&mut self, t: usize, dx: [f32; 3], d: &NbData) {
-        for k in 0..3 {
-            self.dx[k][t] = dx[k];
-            self.vel[k][t] = d.vel[k];
+        for (k, (&x, &v)) in dx.iter().zip(&d.vel).enumerate() {
+            self.dx[k][t] = x;
+            self.vel[k][t] = v;
         }
         self.rhop[t] = d.rhop;
         self.inv_rho[t] = d.inv_rho;
@@ -196,7 +201,11 @@ struct LaneGeo {
 fn lane_pair(g: &LaneGeo, di: &NbData, ch: &Chunk, t: usize, mass_j: f32) -> Pair {
     let (dx, fac) = (g.dx, g.fac);
     let vi = di.vel;
-    let dv = [vi[0] - ch.vel[0][t], vi[1] - ch.vel[1][t], vi[2] - ch.vel[2][t]];
+    let dv = [
+        vi[0] - ch.vel[0][t],
+        vi[1] - ch.vel[1][t],
+        vi[2] - ch.vel[2][t],
+    ];
     Pair {
         dx,
         r2: g.r2,
@@ -272,8 +281,8 @@ fn fluid_lanes<K: Kernel, V: Viscosity, D: Ddt, const BOUND: bool, const SERIES:
             }
         }
     }
-    for k in 0..3 {
-        a.acc[k] += hsum(acc[k]);
+    for (s, lanes) in a.acc.iter_mut().zip(acc) {
+        *s += hsum(lanes);
     }
     a.ar += hsum(ar);
     a.vd = a.vd.max(hmax(vd));
