@@ -476,3 +476,75 @@ fn neumann_condition_by_an_equivalent_dirichlet_value() {
         );
     }
 }
+
+#[test]
+fn order2_limiter_mixes_exact_operators_and_keeps_order2_on_full_supports_only() {
+    use surge::kgc::blend::second_order_factor;
+    use surge::kgc::gradient::Coeffs;
+    let dp = 0.1;
+    let two_d = true;
+    let ax = axes(two_d);
+    // The solver's 2D smoothing length h = √2 dp (coefh 1, docs/kgc.md §8.2's table).
+    let h = 2f64.sqrt() * dp;
+    let k = Wendland::new(h as f32, two_d);
+    let factor = |keep: Box<dyn Fn([f64; 3]) -> bool>, jitter: f64| {
+        let (pos, vol) = set(two_d, dp, h, [0.0; 3], jitter, 0.0, 7, keep);
+        let p = Points {
+            pos: &pos,
+            vol: &vol,
+            axes: ax,
+            kernel: k,
+            h,
+        };
+        let c2 = p.coeffs(0, Order::Second);
+        let full = (0..3).all(|a| !ax[a] || c2.second[a]);
+        let t = if full {
+            second_order_factor(c2.a, c2.divisors(), ax, h)
+        } else {
+            0.0
+        };
+        (t, p.coeffs(0, Order::First), c2, pos, vol)
+    };
+    // Full lattice support (interior, or next to a DBC wall whose particles fill it): order 2.
+    assert_eq!(factor(Box::new(|_| true), 0.0).0, 1.0);
+    // The free-surface row and the row below it (surface at 0 and at dp): order 1. The row
+    // below has |a²| h = 0.68 > A2_OFF = 0.6 while its first-order indicators are those of a
+    // full support.
+    assert_eq!(factor(Box::new(|q: [f64; 3]| q[2] <= 1e-12), 0.0).0, 0.0);
+    assert_eq!(
+        factor(Box::new(move |q: [f64; 3]| q[2] <= dp + 1e-12), 0.0).0,
+        0.0
+    );
+    // Any mix of the two operators keeps the 0th- and 1st-order conditions to rounding, on
+    // jittered truncated supports too (both operators satisfy them; the mix is linear).
+    for (name, keep) in supports(dp) {
+        let (_, c1, c2, pos, vol) = factor(keep, 0.2);
+        let p = Points {
+            pos: &pos,
+            vol: &vol,
+            axes: ax,
+            kernel: k,
+            h,
+        };
+        for t in [0.0, 0.3, 0.7, 1.0] {
+            let c = Coeffs::mix(&c1, &c2, t);
+            let (mut m0, mut m1) = (c.focal, [0.0f64; 3]);
+            for (j, w, grad, r) in p.neighbours(0) {
+                let wt = c.weight(grad, w);
+                for a in 0..3 {
+                    m0[a] += vol[j] * wt[a];
+                    m1[a] += vol[j] * wt[a] * r[a];
+                }
+            }
+            for a in (0..3).filter(|&a| ax[a]) {
+                // Rounding of sums of O(1/h) weights over ~30 neighbours: 1e-10 relative.
+                assert!(m0[a].abs() * h < 1e-10, "{name} t={t}: Σ V W̃' = {}", m0[a]);
+                assert!(
+                    (m1[a] - 1.0).abs() < 1e-10,
+                    "{name} t={t}: Σ V W̃' r = {}",
+                    m1[a]
+                );
+            }
+        }
+    }
+}

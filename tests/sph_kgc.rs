@@ -198,7 +198,7 @@ fn dam_break_with_kgc1_stays_stable_and_tracks_the_experiment() {
 }
 
 #[test]
-#[ignore = "fails: with KGC 2 the dp-0.04 dam break blows up (max |v| 70 m/s, 414 of 1250 fluid particles excluded by 0.7 s, 463 by 1.5 s, rms front error 1.58 L): the order-2 correction needs its own limiter (docs/kgc.md §10)"]
+#[ignore = "fails: with KGC 2 and its order-2 limiter the dp-0.04 dam break stays bounded (max |v| 17.1 m/s, rms front error 0.182 L) but excludes 14 of 1250 fluid particles by 0.7 s and 111 by 1.5 s, all by density, beyond the 1% and 5% bounds (docs/kgc.md §8.2)"]
 fn dam_break_with_kgc2_stays_stable_and_tracks_the_experiment() {
     dam_break(&[2]);
 }
@@ -265,7 +265,7 @@ fn still_water_with_kgc1_is_hydrostatic() {
 }
 
 #[test]
-#[ignore = "fails: with KGC 2 the still-water basin at dp 0.5 ejects fluid (a particle reaches z = 19.2 m, 4 m above the surface, within 0.4 s; fluid lost before 6 s): the order-2 correction needs its own limiter (docs/kgc.md §10)"]
+#[ignore = "fails: with KGC 2 the still-water basin at dp 0.5 is unstable even with the order-2 limiter: a disturbance from the floor corners grows to 2-4 m/s by 1.5 s and ends in NaN before 6 s (docs/kgc.md §8.2)"]
 fn still_water_with_kgc2_is_hydrostatic() {
     check_hydrostatic(2);
 }

@@ -1,4 +1,4 @@
-//! The solver's free-surface limiter of the correction (docs/kgc.md §8.2): the corrected
+//! The solver's free-surface limiter of the correction (docs/kgc.md §8.1; the order-2 limiter §8.2): the corrected
 //! operators are blended back to the standard SPH ones where the kernel support is truncated
 //! by a free surface, measured by the Shepard sum γ_i = Σ_j V_j W_ij (focal point included;
 //! ≈ 1 on a full support, DBC walls included, 0.77 on a flat free surface and 0.59 at a free
@@ -33,6 +33,11 @@ pub const GAMMA_OFF: f64 = 0.8;
 /// γ at and above which the correction is complete.
 pub const GAMMA_ON: f64 = 0.95;
 
+/// |aᵅ| h of the second-order mollifier at and below which the solver uses order 2 fully.
+pub const A2_ON: f64 = 0.3;
+/// |aᵅ| h of the second-order mollifier at and above which the solver uses order 1.
+pub const A2_OFF: f64 = 0.6;
+
 /// C¹ ramp from 0 at `lo` to 1 at `hi` (smoothstep).
 fn ramp(x: f64, lo: f64, hi: f64) -> f64 {
     let t = ((x - lo) / (hi - lo)).clamp(0.0, 1.0);
@@ -47,4 +52,22 @@ pub fn factor(gamma: f64, d: [f64; 3], axes: [bool; 3]) -> f64 {
         .map(|k| d[k])
         .fold(f64::INFINITY, f64::min);
     ramp(gamma, GAMMA_OFF, GAMMA_ON) * ramp(dmin, D_OFF, D_ON)
+}
+
+/// The order-2 limiter of the solver (docs/kgc.md §8.2): the weight t ∈ [0, 1] of the
+/// second-order coefficients against the first-order ones, 1 where the support is full and
+/// 0 where it is one-sided. The indicator is the size of the second-order mollifier, |aᵅ| h:
+/// its moment ψ = Σ V W' r² weighs the outer ring of the support, the part a free surface or a
+/// splash removes first, so a² grows one row earlier than the first-order indicators γ and D
+/// (Wendland, h = √2 dp, lattice: interior |a²| h = 0, the row below a free surface 0.68 with
+/// γ = 0.994 and D = 0.87, which keep φ = 1; jittered by ±0.2 dp the interior stays below
+/// 0.45). `d2` are the second-order divisors (a negative or small one gives t = 0, as the
+/// first-order φ does for D).
+pub fn second_order_factor(a2: [f64; 3], d2: [f64; 3], axes: [bool; 3], h: f64) -> f64 {
+    let (mut amax, mut dmin) = (0.0f64, f64::INFINITY);
+    for k in (0..3).filter(|&k| axes[k]) {
+        amax = amax.max(a2[k].abs() * h);
+        dmin = dmin.min(d2[k]);
+    }
+    (1.0 - ramp(amax, A2_ON, A2_OFF)) * ramp(dmin, D_OFF, D_ON)
 }

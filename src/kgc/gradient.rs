@@ -56,6 +56,23 @@ impl Coeffs {
     }
 
     /// The normalisation divisors Dᵅ = 1/nᵅ actually used (0 on axes not differentiated).
+    /// The operator (1 − t)·`c1` + t·`c2` (per axis nᵅ and nᵅaᵅ are mixed, which mixes the
+    /// weights nᵅ(W' + aᵅW) linearly): both satisfy the 0th- and 1st-order conditions, so the
+    /// mix does too; the 2nd-order one holds where t = 1 (`second` is `c2`'s there, else none).
+    /// Used by the solver's order-2 limiter (src/kgc/blend.rs, `second_order_factor`).
+    pub fn mix(c1: &Coeffs, c2: &Coeffs, t: f64) -> Coeffs {
+        let mut out = *c1;
+        for k in 0..3 {
+            let n = (1.0 - t) * c1.n[k] + t * c2.n[k];
+            let na = (1.0 - t) * c1.n[k] * c1.a[k] + t * c2.n[k] * c2.a[k];
+            out.n[k] = n;
+            out.a[k] = if n != 0.0 { na / n } else { 0.0 };
+            out.focal[k] = (1.0 - t) * c1.focal[k] + t * c2.focal[k];
+            out.second[k] = t == 1.0 && c2.second[k];
+        }
+        out
+    }
+
     pub fn divisors(&self) -> [f64; 3] {
         self.n.map(|n| if n != 0.0 { 1.0 / n } else { 0.0 })
     }

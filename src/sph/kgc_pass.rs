@@ -15,10 +15,10 @@ use super::interaction::{Acc, Ctx, FocalI, Geo, Input, NbData, Row, Worker, filt
 use super::interaction::{pair_geo, pair_terms};
 use super::kernel::Kernel;
 use super::physics::{Ddt, Viscosity};
-use crate::kgc::blend;
 use crate::kgc::correction::Correction;
 use crate::kgc::gradient::{Coeffs, Coeffs32};
 use crate::kgc::moments::Moments;
+use crate::kgc::{Order, blend};
 
 /// All sums of fluid particle `i` with the corrected gradient, added to `a`.
 #[inline(always)]
@@ -154,7 +154,8 @@ fn pi_terms(inp: &Input, k: &Coeffs32, p_rho_i: f32, sf: &Sums, sb: &Sums, acc: 
 }
 
 /// The coefficients of fluid particle `i` from its fluid sums `sf` and boundary sums `sb`
-/// (`w0` = W(0)): moments, corrected-gradient coefficients, free-surface blend.
+/// (`w0` = W(0)): moments, corrected-gradient coefficients (with order 2, mixed with the
+/// first-order ones by the order-2 limiter, docs/kgc.md §8.2), free-surface blend.
 #[inline]
 fn finish<C: Correction>(
     inp: &Input,
@@ -175,8 +176,24 @@ fn finish<C: Correction>(
         (inp.massfluid * nb[i].inv_rho) as f64,
         w0,
     );
-    let co = Coeffs::new(&m, order, axes, inp.c.h as f64);
-    co.to_f32(blend::factor(m.gamma, co.divisors(), axes))
+    let h = inp.c.h as f64;
+    let c1 = Coeffs::new(&m, Order::First, axes, h);
+    // The free-surface blend φ from the first-order indicators; with order 2, its limiter
+    // mixes in the second-order coefficients where the support is full (docs/kgc.md §8.2).
+    let phi = blend::factor(m.gamma, c1.divisors(), axes);
+    let co = if order == Order::Second {
+        let c2 = Coeffs::new(&m, order, axes, h);
+        let full = (0..3).all(|k| !axes[k] || c2.second[k]);
+        let t = if full {
+            blend::second_order_factor(c2.a, c2.divisors(), axes, h)
+        } else {
+            0.0
+        };
+        Coeffs::mix(&c1, &c2, t)
+    } else {
+        c1
+    };
+    co.to_f32(phi)
 }
 
 /// The moment sums of src/kgc/moments.rs in single precision, without the neighbour mass
