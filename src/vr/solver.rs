@@ -12,11 +12,18 @@
 //!
 //! Supported: 2D and 3D, Wendland, artificial viscosity, DensityDT 0-3, fixed and moving
 //! boundaries (`<motion>` and wave paddles through [`crate::motion::MotionDriver`], as the
-//! uniform solver moves them), damping zones. Anything else is refused by [`check_options`]
-//! with the option named.
+//! uniform solver moves them), damping zones, and the kernel-gradient correction of order 1
+//! and 2 (`-kgc:1|2`, DBC walls) on the fluid's pressure gradient and velocity divergence
+//! (docs/vr.md §8; a type parameter `C: Correction` as in the uniform solver, so a run
+//! without it compiles to the uncorrected loop). Anything else is refused by
+//! [`check_options`] with the option named.
 use super::map::ResolutionMap;
 use crate::case::parameters::Parameters;
 use crate::error::{Error, Result};
+use crate::kgc::blend;
+use crate::kgc::correction::{Correction, Kgc1, Kgc2, NoKgc};
+use crate::kgc::gradient::{Coeffs, Coeffs32};
+use crate::kgc::moments::Moments;
 use crate::sph::cells::{CellGrid, CellRanges, for_neighbour_rows};
 use crate::sph::config::{KernelKind, RunConfig, StepAlgorithm, ViscoKind};
 use crate::sph::particles::Particles;
@@ -52,7 +59,7 @@ struct Rates {
 
 /// One Eulerian VR simulation (boundaries first, then fluid; the particle store of the
 /// uniform solver, `sph::particles`, plus the per-particle mass, h and their gradients).
-pub struct VrSim<D: Ddt> {
+pub struct VrSim<D: Ddt, C: Correction = NoKgc> {
     /// Positions, velocities, densities (and the Symplectic state at n in `*_m1`).
     pub p: Particles,
     pub mass: Vec<f32>,
@@ -84,6 +91,27 @@ pub struct VrSim<D: Ddt> {
     motion: Option<Box<crate::motion::MotionDriver>>,
     /// Damping zones on the fluid velocities (spec §11), applied after each step.
     damping: Option<crate::sph::damping::Damping>,
+    /// The kernel-gradient correction, chosen once per run (docs/vr.md §8): with [`NoKgc`]
+    /// the force loop is the uncorrected one.
+    kgc: std::marker::PhantomData<C>,
+}
+
+/// One pair of the force loop (kept between the loops of a corrected particle).
+#[derive(Debug, Clone, Copy)]
+struct VrPair {
+    j: u32,
+    /// x_i − x_j.
+    dx: [f32; 3],
+    r2: f32,
+    /// h̄_ij.
+    hb: f32,
+    w: f32,
+    /// (∂W/∂r)/r.
+    fac: f32,
+    /// ∂W/∂h at h̄_ij.
+    dwdh: f32,
+    /// The symmetric VR gradient ∇̄W_ij (grad-h term included).
+    fr: [f32; 3],
 }
 
 /// What a VR simulation starts from.
@@ -109,7 +137,7 @@ pub struct VrStart {
 }
 
 #[allow(clippy::needless_range_loop)]
-impl<D: Ddt> VrSim<D> {
+impl<D: Ddt, C: Correction> VrSim<D, C> {
     pub fn new(st: VrStart, ddt: D) -> Result<Self> {
         let VrStart {
             particles: mut p,
@@ -174,6 +202,7 @@ impl<D: Ddt> VrSim<D> {
             initial_fluid,
             motion: None,
             damping: None,
+            kgc: std::marker::PhantomData,
         };
         s.update_resolution(0..np);
         for i in 0..np {
@@ -332,7 +361,7 @@ impl<D: Ddt> VrSim<D> {
         let base = pair_base(&ph);
         let res: Vec<([f32; 3], f32, f32)> = (0..np)
             .into_par_iter()
-            .map(|i| {
+            .map_init(Vec::<VrPair>::new, |pairs, i| {
                 let pi = self.p.pos[i];
                 let fluid_i = i >= npb;
                 let (vi, rhoi, hi_, ghi) =
@@ -345,97 +374,153 @@ impl<D: Ddt> VrSim<D> {
                 let mut visc_dt = 0.0f32;
                 let c = grid.coords(pi);
                 let g = &grids[reach_of(hi_).min(grids.len() - 1)];
-                for_neighbour_rows(g, &ranges, c, |rg, _shift| {
-                    for &jj in &order[rg] {
-                        let j = jj as usize;
-                        if j == i || (!fluid_i && j < npb) {
-                            continue;
-                        }
-                        let pj = self.p.pos[j];
-                        let dx = [
-                            (pi[0] - pj[0]) as f32,
-                            (pi[1] - pj[1]) as f32,
-                            (pi[2] - pj[2]) as f32,
-                        ];
-                        let r2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
-                        let hb = 0.5 * (hi_ + self.h[j]);
-                        if r2 >= 4.0 * hb * hb || r2 < 1e-18 {
-                            continue;
-                        }
-                        let r = r2.sqrt();
-                        let (w, fac, dwdh) = wendland_pair(r, r2, hb, two_d);
+                // The pair of i with j inside the support 2h̄_ij, or None.
+                let geo = |j: usize| -> Option<VrPair> {
+                    if j == i || (!fluid_i && j < npb) {
+                        return None;
+                    }
+                    let pj = self.p.pos[j];
+                    let dx = [
+                        (pi[0] - pj[0]) as f32,
+                        (pi[1] - pj[1]) as f32,
+                        (pi[2] - pj[2]) as f32,
+                    ];
+                    let r2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
+                    let hb = 0.5 * (hi_ + self.h[j]);
+                    if r2 >= 4.0 * hb * hb || r2 < 1e-18 {
+                        return None;
+                    }
+                    let r = r2.sqrt();
+                    let (w, fac, dwdh) = wendland_pair(r, r2, hb, two_d);
+                    let ghj = self.grad_h[j];
+                    // Symmetric gradient ∇̄W_ij = fac x_ij + ¼ ∂W/∂h (∇h_i − ∇h_j).
+                    let fr = [0, 1, 2].map(|a| fac * dx[a] + 0.25 * dwdh * (ghi[a] - ghj[a]));
+                    Some(VrPair {
+                        j: j as u32,
+                        dx,
+                        r2,
+                        hb,
+                        w,
+                        fac,
+                        dwdh,
+                        fr,
+                    })
+                };
+                // The pair terms; `gk` is the gradient of the pressure term and the velocity
+                // divergence: ∇̄W_ij, or with KGC (`corrected`) the blended corrected Gᵠ_ij of
+                // docs/vr.md §8.
+                let mut body = |q: &VrPair, gk: [f32; 3], corrected: bool| {
+                    let VrPair {
+                        dx,
+                        r2,
+                        hb,
+                        w,
+                        fac,
+                        dwdh,
+                        fr,
+                        ..
+                    } = *q;
+                    let j = q.j as usize;
+                    let vj = self.p.vel[j];
+                    let dv = [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]];
+                    let mj = self.mass[j];
+                    let rhoj = self.p.rhop[j];
+                    // Continuity (§3.2): standard + grad-h + S_CE.
+                    let vdot = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
+                    let vgh = rate[i].0 + rate[j].0;
+                    let vgm = rate[j].1;
+                    if corrected {
+                        // §8: the divergence part v_ij·∇̄W_ij with Gᵠ_ij, the rest of the
+                        // grad-h term (½∂W/∂h (v_i·∇h_i + v_j·∇h_j) − v_ij·¼∂W/∂h (∇h_i − ∇h_j))
+                        // and S_CE as without KGC.
                         let ghj = self.grad_h[j];
-                        // Symmetric gradient ∇̄W_ij = fac x_ij + ¼ ∂W/∂h (∇h_i − ∇h_j).
-                        let fr = [0, 1, 2].map(|a| fac * dx[a] + 0.25 * dwdh * (ghi[a] - ghj[a]));
-                        let vj = self.p.vel[j];
-                        let dv = [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]];
-                        let mj = self.mass[j];
-                        let rhoj = self.p.rhop[j];
-                        // Continuity (§3.2): standard + grad-h + S_CE.
-                        let vdot = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
-                        let vgh = rate[i].0 + rate[j].0;
-                        let vgm = rate[j].1;
+                        let vg = dv[0] * gk[0] + dv[1] * gk[1] + dv[2] * gk[2];
+                        let vdh = dv[0] * (ghi[0] - ghj[0])
+                            + dv[1] * (ghi[1] - ghj[1])
+                            + dv[2] * (ghi[2] - ghj[2]);
+                        ar += mj * (vg + dwdh * (0.5 * vgh - 0.25 * vdh)) + vgm * w;
+                    } else {
                         ar += mj * (fac * vdot + 0.5 * dwdh * vgh) + vgm * w;
-                        if !fluid_i {
-                            continue;
-                        }
-                        // Momentum (§3.3): pressure, viscosity, S_ME.
-                        let inv_rho_j = inv_rho[j];
-                        let pfac = -mj * (press[i] + press[j]) * (inv_rho_i * inv_rho_j);
-                        for a in 0..3 {
-                            ace[a] += pfac * fr[a];
-                        }
-                        let eta2 = 0.01 * hb * hb;
-                        let inv_r2eta = 1.0 / (r2 + eta2);
-                        let bound_j = j < npb;
-                        let pc = PairConsts {
-                            h: hb,
-                            eta2,
-                            ddt_d: 2.0 * hb * ph.ddt_value * ph.cs0,
-                            ..base
-                        };
-                        let pair = Pair {
-                            dx,
-                            r2,
-                            fr,
-                            dv,
-                            dot: vdot,
-                            rho_i: rhoi,
-                            rho_j: rhoj,
-                            inv_rho_j,
-                            inv_r2eta,
-                            mass_j: mj,
-                        };
-                        let visco = if bound_j {
-                            pc.visco_bound
+                    }
+                    if !fluid_i {
+                        return;
+                    }
+                    // Momentum (§3.3): pressure, viscosity, S_ME.
+                    let inv_rho_j = inv_rho[j];
+                    let pfac = -mj * (press[i] + press[j]) * (inv_rho_i * inv_rho_j);
+                    for a in 0..3 {
+                        ace[a] += pfac * gk[a];
+                    }
+                    let eta2 = 0.01 * hb * hb;
+                    let inv_r2eta = 1.0 / (r2 + eta2);
+                    let bound_j = j < npb;
+                    let pc = PairConsts {
+                        h: hb,
+                        eta2,
+                        ddt_d: 2.0 * hb * ph.ddt_value * ph.cs0,
+                        ..base
+                    };
+                    let pair = Pair {
+                        dx,
+                        r2,
+                        fr,
+                        dv,
+                        dot: vdot,
+                        rho_i: rhoi,
+                        rho_j: rhoj,
+                        inv_rho_j,
+                        inv_r2eta,
+                        mass_j: mj,
+                    };
+                    let visco = if bound_j {
+                        pc.visco_bound
+                    } else {
+                        pc.visco_fluid
+                    };
+                    let av = Artificial.ace(&pc, visco, &pair);
+                    for a in 0..3 {
+                        ace[a] += av[a];
+                    }
+                    visc_dt = visc_dt.max(hb * vdot.abs() * inv_r2eta);
+                    if D::ENABLED {
+                        if bound_j {
+                            near_bound = true;
                         } else {
-                            pc.visco_fluid
-                        };
-                        let av = Artificial.ace(&pc, visco, &pair);
-                        for a in 0..3 {
-                            ace[a] += av[a];
-                        }
-                        visc_dt = visc_dt.max(hb * vdot.abs() * inv_r2eta);
-                        if D::ENABLED {
-                            if bound_j {
-                                near_bound = true;
+                            ar_ddt += if SERIES {
+                                self.ddt.term_series(&pc, &pair, dx[2])
                             } else {
-                                ar_ddt += if SERIES {
-                                    self.ddt.term_series(&pc, &pair, dx[2])
-                                } else {
-                                    self.ddt.term(&pc, &pair, dx[2])
-                                };
-                            }
-                        }
-                        if !bound_j {
-                            // S_ME = −Σ (v_j/m_i)(m_j/ρ_j)(v_j·∇m_j) W_ij.
-                            let s = -(mj * inv_rho_j) * vgm * w * inv_mass_i;
-                            for a in 0..3 {
-                                ace[a] += s * vj[a];
-                            }
+                                self.ddt.term(&pc, &pair, dx[2])
+                            };
                         }
                     }
-                });
+                    if !bound_j {
+                        // S_ME = −Σ (v_j/m_i)(m_j/ρ_j)(v_j·∇m_j) W_ij.
+                        let s = -(mj * inv_rho_j) * vgm * w * inv_mass_i;
+                        for a in 0..3 {
+                            ace[a] += s * vj[a];
+                        }
+                    }
+                };
+                if C::ENABLED && fluid_i {
+                    // KGC (docs/vr.md §8): the pairs gathered once, the moments and
+                    // coefficients of i from them, then the pair terms.
+                    pairs.clear();
+                    for_neighbour_rows(g, &ranges, c, |rg, _shift| {
+                        pairs.extend(order[rg].iter().filter_map(|&jj| geo(jj as usize)));
+                    });
+                    let k = self.kgc_coeffs(i, pairs, &inv_rho);
+                    for q in pairs.iter() {
+                        body(q, k.weight(q.fr, q.w), true);
+                    }
+                } else {
+                    for_neighbour_rows(g, &ranges, c, |rg, _shift| {
+                        for &jj in &order[rg] {
+                            if let Some(q) = geo(jj as usize) {
+                                body(&q, q.fr, false);
+                            }
+                        }
+                    });
+                }
                 if D::ENABLED && !(D::BOUND_CANCELS && near_bound) {
                     ar += ar_ddt;
                 }
@@ -453,6 +538,36 @@ impl<D: Ddt> VrSim<D> {
             r.visc_dt = r.visc_dt.max(v);
         }
         r
+    }
+
+    /// The blended KGC coefficients of fluid particle i (docs/vr.md §8) from its pairs: the
+    /// moments of src/kgc/moments.rs with V_j = m_j/ρ_j, W_ij = W(r, h̄_ij), the symmetric VR
+    /// gradient ∇̄W_ij of the pair terms (grad-h term included) and the focal point's
+    /// V_i W(0, h_i); the coefficients of src/kgc/gradient.rs; the free-surface blend of
+    /// src/kgc/blend.rs.
+    fn kgc_coeffs(&self, i: usize, pairs: &[VrPair], inv_rho: &[f32]) -> Coeffs32 {
+        let Some(order) = C::ORDER else {
+            return Coeffs32::default();
+        };
+        let two_d = self.phys.two_d;
+        let axes = [true, !two_d, true];
+        let h = self.h[i];
+        let w0 = wendland_pair(0.0, 0.0, h, two_d).0 as f64;
+        let mut m = Moments::focal((self.mass[i] * inv_rho[i]) as f64, w0);
+        for q in pairs {
+            let j = q.j as usize;
+            let v = (self.mass[j] * inv_rho[j]) as f64;
+            let grad = q.fr.map(|g| g as f64);
+            // r = x_j − x_i.
+            let r = q.dx.map(|d| -d as f64);
+            if C::SECOND {
+                m.add::<true>(v, q.w as f64, grad, r);
+            } else {
+                m.add::<false>(v, q.w as f64, grad, r);
+            }
+        }
+        let co = Coeffs::new(&m, order, axes, h as f64);
+        co.to_f32(blend::factor(m.gamma, co.divisors(), axes))
     }
 
     fn dt_of(&self, r: &Rates) -> DtChoice {
@@ -680,12 +795,20 @@ fn wendland_pair(r: f32, r2: f32, hb: f32, two_d: bool) -> (f32, f32, f32) {
     (w, fac, -(dim * w + r2 * fac) * inv_h)
 }
 
-/// A VR run with its density-diffusion variant chosen once.
+/// A VR run with its density-diffusion variant and kernel-gradient correction chosen once.
 pub enum VrRun {
     NoDdt(VrSim<crate::sph::physics::NoDdt>),
     Molteni(VrSim<crate::sph::physics::Molteni>),
     Fourtakas(VrSim<crate::sph::physics::Fourtakas>),
     FourtakasFull(VrSim<crate::sph::physics::FourtakasFull>),
+    NoDdtKgc1(VrSim<crate::sph::physics::NoDdt, Kgc1>),
+    MolteniKgc1(VrSim<crate::sph::physics::Molteni, Kgc1>),
+    FourtakasKgc1(VrSim<crate::sph::physics::Fourtakas, Kgc1>),
+    FourtakasFullKgc1(VrSim<crate::sph::physics::FourtakasFull, Kgc1>),
+    NoDdtKgc2(VrSim<crate::sph::physics::NoDdt, Kgc2>),
+    MolteniKgc2(VrSim<crate::sph::physics::Molteni, Kgc2>),
+    FourtakasKgc2(VrSim<crate::sph::physics::Fourtakas, Kgc2>),
+    FourtakasFullKgc2(VrSim<crate::sph::physics::FourtakasFull, Kgc2>),
 }
 
 macro_rules! each {
@@ -695,6 +818,14 @@ macro_rules! each {
             VrRun::Molteni($v) => $e,
             VrRun::Fourtakas($v) => $e,
             VrRun::FourtakasFull($v) => $e,
+            VrRun::NoDdtKgc1($v) => $e,
+            VrRun::MolteniKgc1($v) => $e,
+            VrRun::FourtakasKgc1($v) => $e,
+            VrRun::FourtakasFullKgc1($v) => $e,
+            VrRun::NoDdtKgc2($v) => $e,
+            VrRun::MolteniKgc2($v) => $e,
+            VrRun::FourtakasKgc2($v) => $e,
+            VrRun::FourtakasFullKgc2($v) => $e,
         }
     };
 }
@@ -743,11 +874,11 @@ pub fn check_options(cfg: &RunConfig, p: &Parameters) -> Result<()> {
             p.boundary
         ));
     }
-    if cfg.kgc != 0 {
-        return bad(format!(
-            "KernelGradientCorrection={} is not supported with variable resolution yet",
-            cfg.kgc
-        ));
+    if cfg.kgc_walls {
+        return bad(
+            "KgcWalls=1 (Neumann-by-Dirichlet walls, -kgcwalls:1) is not supported with variable resolution: -kgc:1|2 runs with DBC walls (-kgcwalls:0)"
+                .into(),
+        );
     }
     if cfg.dt_fixed > 0.0 {
         return bad("DtFixed is not supported".into());
@@ -813,14 +944,23 @@ impl VrRun {
         Self::build(st, &cfg)
     }
 
-    /// The run with the DDT variant of `cfg` (options checked by [`check_options`]).
+    /// The run with the DDT variant and the kernel-gradient correction of `cfg` (options
+    /// checked by [`check_options`]).
     pub fn build(st: VrStart, cfg: &RunConfig) -> Result<VrRun> {
         use crate::sph::physics::*;
-        Ok(match cfg.ddt {
-            0 => VrRun::NoDdt(VrSim::new(st, NoDdt)?),
-            1 => VrRun::Molteni(VrSim::new(st, Molteni)?),
-            2 => VrRun::Fourtakas(VrSim::new(st, Fourtakas)?),
-            _ => VrRun::FourtakasFull(VrSim::new(st, FourtakasFull)?),
+        Ok(match (cfg.kgc, cfg.ddt) {
+            (0, 0) => VrRun::NoDdt(VrSim::new(st, NoDdt)?),
+            (0, 1) => VrRun::Molteni(VrSim::new(st, Molteni)?),
+            (0, 2) => VrRun::Fourtakas(VrSim::new(st, Fourtakas)?),
+            (0, _) => VrRun::FourtakasFull(VrSim::new(st, FourtakasFull)?),
+            (1, 0) => VrRun::NoDdtKgc1(VrSim::new(st, NoDdt)?),
+            (1, 1) => VrRun::MolteniKgc1(VrSim::new(st, Molteni)?),
+            (1, 2) => VrRun::FourtakasKgc1(VrSim::new(st, Fourtakas)?),
+            (1, _) => VrRun::FourtakasFullKgc1(VrSim::new(st, FourtakasFull)?),
+            (_, 0) => VrRun::NoDdtKgc2(VrSim::new(st, NoDdt)?),
+            (_, 1) => VrRun::MolteniKgc2(VrSim::new(st, Molteni)?),
+            (_, 2) => VrRun::FourtakasKgc2(VrSim::new(st, Fourtakas)?),
+            (_, _) => VrRun::FourtakasFullKgc2(VrSim::new(st, FourtakasFull)?),
         })
     }
 

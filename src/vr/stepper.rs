@@ -57,7 +57,7 @@ impl Stepper for VrRun {
         each!(self, s => s.set_specials(motion, damping))
     }
     fn set_kgc_slip(&mut self, slip: Vec<bool>) {
-        // KGC (and so KgcSlipMkBound) is refused for VR cases (vr::solver::check_options).
+        // KgcWalls=1 (and so KgcSlipMkBound) is refused for VR cases (vr::solver::check_options).
         debug_assert!(slip.iter().all(|s| !s));
     }
 }
