@@ -358,8 +358,8 @@ pub fn accuracy_cases() -> Vec<AccuracyCase> {
             vr_source: Some(Source::Bundled("PistonTankVR2D", PISTON_TANK_VR)),
             // Minutes per run at the finer dps: baseline and first-order KGC (KGC at a moving
             // free surface); kgc2 is compared on the cheaper 2D cases. VR runs the refined
-            // tank (its dp is the coarse one, fine = dp/2); VR + KGC is refused by surge
-            // (reported "not available").
+            // tank (its dp is the coarse one, fine = dp/2), alone and with KGC 1 (docs/vr.md
+            // §8).
             only_options: &["baseline", "kgc1", "vr", "vr+kgc"],
         },
         AccuracyCase {
