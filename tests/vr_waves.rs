@@ -34,7 +34,7 @@ const GAUGE: SwlGauge = SwlGauge {
 };
 
 /// gencase + run of the definition `def` (with `-dp:dp` when given) in `dir`, then the gauge.
-fn run(dir: &Path, def: &Path, dp: Option<&str>) -> Waves {
+fn run(dir: &Path, def: &Path, dp: Option<&str>, opts: &[&str]) -> Waves {
     let case = dir.join("case").join("Tank");
     let mut args = vec!["gencase".to_string(), s(def).into(), s(&case).into()];
     if let Some(dp) = dp {
@@ -46,7 +46,9 @@ fn run(dir: &Path, def: &Path, dp: Option<&str>) -> Waves {
     let c = surge::io::solver_case::load_case(&case).unwrap().constants;
     let out = dir.join("out");
     let t0 = Instant::now();
-    let o = surge(&["run", s(&case), s(&out), "-svres:0"]);
+    let mut args = vec!["run", s(&case), s(&out), "-svres:0"];
+    args.extend_from_slice(opts);
+    let o = surge(&args);
     let wall_s = t0.elapsed().as_secs_f64();
     assert!(o.status.success(), "run failed: {}", text(&o));
     let parts = read_parts(&out.join("data"), None).unwrap();
@@ -88,6 +90,20 @@ fn run(dir: &Path, def: &Path, dp: Option<&str>) -> Waves {
 #[test]
 #[ignore]
 fn refined_piston_waves_follow_the_uniform_fine_run() {
+    compare_with_uniform_fine(&[]);
+}
+
+/// The same with the kernel-gradient correction of order 1 in the VR run (docs/vr.md §8; the
+/// talk's VR + KGC wavemaker), against the same uniform fine run without it and with the same
+/// tolerances. `cargo test --release --test vr_waves -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn refined_piston_waves_with_kgc1_follow_the_uniform_fine_run() {
+    compare_with_uniform_fine(&["-kgc:1"]);
+}
+
+/// The VR run (with the options `vr_opts`) against the uniform run at the fine dp.
+fn compare_with_uniform_fine(vr_opts: &[&str]) {
     let tmp = tempfile::tempdir().unwrap();
     // The uniform fine run: the same definition without the map, at the fine dp.
     let def_text = std::fs::read_to_string(def()).unwrap();
@@ -100,8 +116,8 @@ fn refined_piston_waves_follow_the_uniform_fine_run() {
     assert_ne!(uni_text, def_text);
     let uni_def = tmp.path().join("Uniform_Def.xml");
     std::fs::write(&uni_def, uni_text).unwrap();
-    let vr = run(&tmp.path().join("vr"), &def(), None);
-    let uni = run(&tmp.path().join("uni"), &uni_def, Some("0.025"));
+    let vr = run(&tmp.path().join("vr"), &def(), None, vr_opts);
+    let uni = run(&tmp.path().join("uni"), &uni_def, Some("0.025"), &[]);
     // Window: the ramp ends at 1.09 s and the front of the full waves (group velocity
     // 1.0 m/s) passes the gauge 0.8 m away by about 1.9 s. 2.2-4.4 s holds two periods.
     let t0 = 2.2;
@@ -111,7 +127,7 @@ fn refined_piston_waves_follow_the_uniform_fine_run() {
     let rel_t = (t_vr - t_u).abs() / t_u;
     let saved = 1.0 - vr.np as f64 / uni.np as f64;
     let summary = format!(
-        "VR: {} particles ({} fluid), H = {h_vr:.5} m, T = {t_vr:.4} s, {:.1} s wall, {} excluded; uniform dp 0.025: {} particles ({} fluid), H = {h_u:.5} m, T = {t_u:.4} s, {:.1} s wall, {} excluded; |dH|/H = {:.2}%, |dT|/T = {:.2}%, {:.1}% fewer particles (target H 0.06 m)",
+        "VR {vr_opts:?}: {} particles ({} fluid), H = {h_vr:.5} m, T = {t_vr:.4} s, {:.1} s wall, {} excluded; uniform dp 0.025: {} particles ({} fluid), H = {h_u:.5} m, T = {t_u:.4} s, {:.1} s wall, {} excluded; |dH|/H = {:.2}%, |dT|/T = {:.2}%, {:.1}% fewer particles (target H 0.06 m)",
         vr.np,
         vr.nfluid,
         vr.wall_s,

@@ -104,7 +104,7 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
     }
     // The command line overrides the XML parameters before the checks (`-dbc`, `-vr:`).
     apply_overrides(opts, &mut case);
-    let (feature_warnings, specials) = check_supported(&case)?;
+    let (mut feature_warnings, specials) = check_supported(&case)?;
     let c = case.constants.clone();
     let cfl = opts.cfl.unwrap_or(c.cflnumber as f64);
     let mut cfg = RunConfig::from_parameters(&case.parameters, cfl)?;
@@ -118,6 +118,11 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
     // any output exists.
     let vr_data = if cfg.variable_resolution {
         crate::vr::solver::check_options(&cfg, &case.parameters)?;
+        if cfg.kgc == 2 {
+            feature_warnings.push(
+                "KernelGradientCorrection=2 with VariableResolution=1 is experimental: unstable in the refined still-water basin (docs/vr.md §8.3); -kgc:1 is the tested coupling".into(),
+            );
+        }
         let (_, _, xml_path, bi4_path) = solver_case::case_paths(&opts.casepath);
         let file = match &opts.partbegin {
             Some((n, _, dir)) => dir.join(solver_case::part_file_name(*n)),
