@@ -278,9 +278,10 @@ fn isolated_particles_with_vr_kgc_fall_freely() {
         let s = sim.state();
         let t = s.time;
         let (z_exact, vz_exact) = (z0 - 0.5 * 9.81 * t * t, -9.81 * t);
-        // The walls are 4 m and more away (x = 30, z = 0) and the cluster 3 m from the lone
-        // particle: nothing else enters the supports (2h ≤ 2.83 m at the coarsest).
-        for k in 0..3 {
+        // The walls are 4 m and more away (x = 30, z = 0) and the cluster 2.5 m from the lone
+        // particle: nothing else enters the supports (2h̄ = 1.41 m in the fine region, at most
+        // 2.12 m with a coarse wall particle).
+        for (k, start) in lone.iter().enumerate() {
             let i = npb + k;
             let (q, vz) = (s.pos[i], s.vel[i][2] as f64);
             eprintln!(
@@ -297,7 +298,7 @@ fn isolated_particles_with_vr_kgc_fall_freely() {
             );
             assert!((vz - vz_exact).abs() < 1e-3 * 9.81, "kgc {kgc}: vz {vz}");
             assert!(
-                (q[0] - lone[k][0]).abs() < 1e-6 && s.rhop[i] == c.rhop0 as f32,
+                (q[0] - start[0]).abs() < 1e-6 && s.rhop[i] == c.rhop0 as f32,
                 "kgc {kgc}: particle {k} disturbed: x {} rho {}",
                 q[0],
                 s.rhop[i]
@@ -306,8 +307,8 @@ fn isolated_particles_with_vr_kgc_fall_freely() {
     }
 }
 
-/// `surge run -vr:eulerian -kgc:1|2`: Run.out states both options; `-kgcwalls:1` with VR is
-/// refused by name.
+/// `surge run -vr:eulerian -kgc:1|2`: Run.out states both options (and warns for KGC 2);
+/// `-kgcwalls:1` with VR is refused by name.
 #[test]
 fn vr_kgc_options_reach_run_out() {
     let tmp = tempfile::tempdir().unwrap();
@@ -336,6 +337,10 @@ fn vr_kgc_options_reach_run_out() {
         for w in [want, "VariableResolution=Eulerian"] {
             assert!(log.contains(w), "{opt}: Run.out lacks {w:?}:\n{log}");
         }
+        // KGC 2 with VR is unstable in the basin (docs/vr.md §8.3): Run.out says so.
+        let warned =
+            log.contains("KernelGradientCorrection=2 with VariableResolution=1 is experimental");
+        assert_eq!(warned, opt == "-kgc:2", "{opt}: the KGC 2 warning:\n{log}");
     }
     common::surge_fails(
         &[

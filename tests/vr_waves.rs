@@ -97,7 +97,7 @@ fn refined_piston_waves_follow_the_uniform_fine_run() {
 /// talk's VR + KGC wavemaker), against the same uniform fine run without it and with the same
 /// tolerances. `cargo test --release --test vr_waves -- --ignored --nocapture`.
 #[test]
-#[ignore]
+#[ignore = "fails: with -kgc:1 the VR wave height at the gauge is 0.0625 m against the uniform fine run's 0.0566 m (10.5%, tolerance 5%; 4.2% above the paddle's 0.06 m), T within 1.5%, 2 fluid particles leave through the bottom at the piston (t = 0.62 s, 2.68 s); about 2.5 minutes"]
 fn refined_piston_waves_with_kgc1_follow_the_uniform_fine_run() {
     compare_with_uniform_fine(&["-kgc:1"]);
 }
