@@ -15,11 +15,27 @@ use surge::vr::solver::VrRun;
 /// the band particles 2.85 cm (0.11 fine spacings), fluid mass change −2.2e-3.
 #[test]
 #[ignore = "acceptance run, about 8 minutes in release on the shared CI box: cargo test --release --test vr_hydrostatic -- --ignored"]
-#[allow(clippy::needless_range_loop)]
 fn refined_basin_is_hydrostatic() {
+    refined_basin(0);
+}
+
+/// The same with the kernel-gradient correction of order 1 (docs/vr.md §8; issue 7: "with and
+/// without KGC"), the same tolerances. Measured (release, shared 2-core box, 172 s; VR alone
+/// 199 s the run before it): worst pressure error 1.52% / 1.47% / 1.73% of rho0 g H (VR alone
+/// 2.50% / 1.90% / 2.96%), rms speed ≤ 0.092 m/s, band drift 2.25 cm, fluid mass change
+/// −1.72e-3 (bound 1.71e-2).
+#[test]
+#[ignore = "acceptance run, about 10 minutes in release on the shared CI box: cargo test --release --test vr_hydrostatic -- --ignored"]
+fn refined_basin_with_kgc1_is_hydrostatic() {
+    refined_basin(1);
+}
+
+#[allow(clippy::needless_range_loop)]
+fn refined_basin(kgc: i32) {
     let def =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("xml_cases/StillWaterVR2D_Def.xml");
-    let case = CaseDef::load(&def, &LoadOptions { dp: Some(0.5) }).unwrap();
+    let mut case = CaseDef::load(&def, &LoadOptions { dp: Some(0.5) }).unwrap();
+    case.parameters.kgc = kgc;
     let v = generate_eulerian(&case).unwrap();
     let mut sim = VrRun::new(&case, &v).unwrap();
     let (rho0, gz, depth) = (1000.0f64, 9.81f64, 15.0f64);
@@ -94,7 +110,7 @@ fn refined_basin_is_hydrostatic() {
     let mass1: f64 = s.mass[s.npb..].iter().map(|&m| m as f64).sum();
     let dm = (mass1 - mass0) / mass0;
     eprintln!(
-        "worst error coarse/transition/fine {:.4}/{:.4}/{:.4} of rho0 g H; rms speed max {vrms_max:.4} m/s; band drift {drift:.4} m ({nband} particles), max displacement {dmax:.4} m; fluid mass change {dm:.2e}",
+        "kgc {kgc}: worst error coarse/transition/fine {:.4}/{:.4}/{:.4} of rho0 g H; rms speed max {vrms_max:.4} m/s; band drift {drift:.4} m ({nband} particles), max displacement {dmax:.4} m; fluid mass change {dm:.2e}",
         worst[0], worst[1], worst[2]
     );
     // The uniform run's tolerance (tests/sph_hydrostatic.rs: 4% of the bottom pressure, DBC
