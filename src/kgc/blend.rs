@@ -24,6 +24,10 @@
 //! (+ (1 − φ) β) of the uncorrected one (docs/kgc.md §8, §11.1): the blend gives the free
 //! surface back the full uncorrected restoring term.
 
+use super::Order;
+use super::gradient::{Coeffs, Coeffs32};
+use super::moments::Moments;
+
 /// Dᵅ at and below which the operators are the uncorrected ones.
 pub const D_OFF: f64 = 0.5;
 /// Dᵅ at and above which the correction is complete.
@@ -70,4 +74,26 @@ pub fn second_order_factor(a2: [f64; 3], d2: [f64; 3], axes: [bool; 3], h: f64) 
         dmin = dmin.min(d2[k]);
     }
     (1.0 - ramp(amax, A2_ON, A2_OFF)) * ramp(dmin, D_OFF, D_ON)
+}
+
+/// The coefficients the solvers use (uniform: src/sph/kgc_pass.rs; VR: src/vr/solver.rs) for
+/// a particle with moments `m`: the first-order correction, with order 2 mixed in by
+/// [`second_order_factor`] where the support is full, then blended with the uncorrected
+/// gradient by the free-surface factor φ of the first-order indicators ([`factor`]).
+pub fn solver_coeffs(m: &Moments, order: Order, axes: [bool; 3], h: f64) -> Coeffs32 {
+    let c1 = Coeffs::new(m, Order::First, axes, h);
+    let phi = factor(m.gamma, c1.divisors(), axes);
+    let co = if order == Order::Second {
+        let c2 = Coeffs::new(m, order, axes, h);
+        let full = (0..3).all(|k| !axes[k] || c2.second[k]);
+        let t = if full {
+            second_order_factor(c2.a, c2.divisors(), axes, h)
+        } else {
+            0.0
+        };
+        Coeffs::mix(&c1, &c2, t)
+    } else {
+        c1
+    };
+    co.to_f32(phi)
 }

@@ -15,10 +15,10 @@ use super::interaction::{Acc, Ctx, FocalI, Geo, Input, NbData, Row, Worker, filt
 use super::interaction::{pair_geo, pair_terms};
 use super::kernel::Kernel;
 use super::physics::{Ddt, Viscosity};
+use crate::kgc::blend;
 use crate::kgc::correction::Correction;
-use crate::kgc::gradient::{Coeffs, Coeffs32};
+use crate::kgc::gradient::Coeffs32;
 use crate::kgc::moments::Moments;
-use crate::kgc::{Order, blend};
 
 /// All sums of fluid particle `i` with the corrected gradient, added to `a`.
 #[inline(always)]
@@ -176,24 +176,7 @@ fn finish<C: Correction>(
         (inp.massfluid * nb[i].inv_rho) as f64,
         w0,
     );
-    let h = inp.c.h as f64;
-    let c1 = Coeffs::new(&m, Order::First, axes, h);
-    // The free-surface blend φ from the first-order indicators; with order 2, its limiter
-    // mixes in the second-order coefficients where the support is full (docs/kgc.md §8.2).
-    let phi = blend::factor(m.gamma, c1.divisors(), axes);
-    let co = if order == Order::Second {
-        let c2 = Coeffs::new(&m, order, axes, h);
-        let full = (0..3).all(|k| !axes[k] || c2.second[k]);
-        let t = if full {
-            blend::second_order_factor(c2.a, c2.divisors(), axes, h)
-        } else {
-            0.0
-        };
-        Coeffs::mix(&c1, &c2, t)
-    } else {
-        c1
-    };
-    co.to_f32(phi)
+    blend::solver_coeffs(&m, order, axes, inp.c.h as f64)
 }
 
 /// The moment sums of src/kgc/moments.rs in single precision, without the neighbour mass

@@ -22,7 +22,7 @@ use crate::case::parameters::Parameters;
 use crate::error::{Error, Result};
 use crate::kgc::blend;
 use crate::kgc::correction::{Correction, Kgc1, Kgc2, NoKgc};
-use crate::kgc::gradient::{Coeffs, Coeffs32};
+use crate::kgc::gradient::Coeffs32;
 use crate::kgc::moments::Moments;
 use crate::sph::cells::{CellGrid, CellRanges, for_neighbour_rows};
 use crate::sph::config::{KernelKind, RunConfig, StepAlgorithm, ViscoKind};
@@ -566,8 +566,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                 m.add::<false>(v, q.w as f64, grad, r);
             }
         }
-        let co = Coeffs::new(&m, order, axes, h as f64);
-        co.to_f32(blend::factor(m.gamma, co.divisors(), axes))
+        blend::solver_coeffs(&m, order, axes, h as f64)
     }
 
     fn dt_of(&self, r: &Rates) -> DtChoice {
