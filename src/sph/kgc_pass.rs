@@ -17,7 +17,7 @@ use super::kernel::Kernel;
 use super::physics::{Ddt, Viscosity};
 use crate::kgc::blend;
 use crate::kgc::correction::Correction;
-use crate::kgc::gradient::{Coeffs, Coeffs32};
+use crate::kgc::gradient::Coeffs32;
 use crate::kgc::moments::Moments;
 
 /// All sums of fluid particle `i` with the corrected gradient, added to `a`.
@@ -154,7 +154,8 @@ fn pi_terms(inp: &Input, k: &Coeffs32, p_rho_i: f32, sf: &Sums, sb: &Sums, acc: 
 }
 
 /// The coefficients of fluid particle `i` from its fluid sums `sf` and boundary sums `sb`
-/// (`w0` = W(0)): moments, corrected-gradient coefficients, free-surface blend.
+/// (`w0` = W(0)): moments, corrected-gradient coefficients (with order 2, mixed with the
+/// first-order ones by the order-2 limiter, docs/kgc.md §8.2), free-surface blend.
 #[inline]
 fn finish<C: Correction>(
     inp: &Input,
@@ -175,8 +176,7 @@ fn finish<C: Correction>(
         (inp.massfluid * nb[i].inv_rho) as f64,
         w0,
     );
-    let co = Coeffs::new(&m, order, axes, inp.c.h as f64);
-    co.to_f32(blend::factor(m.gamma, co.divisors(), axes))
+    blend::solver_coeffs(&m, order, axes, inp.c.h as f64)
 }
 
 /// The moment sums of src/kgc/moments.rs in single precision, without the neighbour mass
