@@ -1,10 +1,10 @@
 //! Solver speed: particle-steps per second and pair interactions per second on the official
 //! dam breaks (`cargo bench --bench solver`; set SURGE_BENCH_STEPS to change the step count and
 //! SURGE_BENCH_CASE to a label substring, e.g. `native`, to run one case).
-//! Reference: the real DualSPHysics 5.4 CPU build on the 2-core VM of 2026-12-17 did 1.22
+//! Reference: the real DualSPHysics 5.4 CPU build on the idle 2-core VM of 2026-12-17 did 1.23
 //! steps/s on the native CaseDambreak (171,496 particles, cubic, Verlet, artificial viscosity
-//! 0.1, DDT 2; first 116 steps, `-ompthreads:2`), where `surge run` did 1.94 (an earlier VM:
-//! 2.1 against 3.8-4.1). Compare on one machine only.
+//! 0.1, DDT 2; first 116 steps, `-ompthreads:2`), where `surge run` did 3.53 with the batched
+//! pair loop (2.9x; 1.94 before it). Compare on one machine only.
 use std::path::PathBuf;
 use std::time::Instant;
 use surge::case::{CaseDef, LoadOptions};
