@@ -209,7 +209,7 @@ fn refined_basin_with_kgc1_is_hydrostatic() {
 }
 
 #[test]
-#[ignore = "fails: with KGC 2 the refined basin at dp 1 becomes unstable from about 0.4 s (dt falls, the first particle leaves at 0.5 s, 250 of 945 fluid particles excluded by 4 s through surge run); the uniform KGC 2 fails in still water too (tests/sph_kgc.rs, docs/kgc.md §10: the order-2 correction needs its own limiter), earlier and worse here"]
+#[ignore = "fails: with KGC 2 the refined basin at dp 1 becomes unstable from about 0.4 s (dt falls, the first particle leaves at 0.5 s, 250 of 945 fluid particles excluded by 4 s through surge run); unchanged with the order-2 limiter of docs/kgc.md §8.2 (rms speed 0.64 m/s at 0.4 s); the uniform KGC 2 fails in still water too (tests/sph_kgc.rs), earlier and worse here"]
 fn refined_basin_with_kgc2_is_hydrostatic() {
     let b = basin(2);
     check(2, &b);
