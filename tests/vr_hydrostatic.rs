@@ -5,8 +5,9 @@
 //! over 2-6 s at three vertical sections — coarse (x = 7.5), transition (x = 19.3), fine
 //! (x = 25) — against rho0 g (H − z); plus no drift across the change of resolution and the
 //! fluid mass.
+mod common;
+
 use surge::case::{CaseDef, LoadOptions};
-use surge::sph::kernel::{Kernel, Wendland};
 use surge::vr::generate::generate_eulerian;
 use surge::vr::solver::VrRun;
 
@@ -59,28 +60,12 @@ fn refined_basin(kgc: i32) {
         while sim.state().time < t {
             sim.advance().unwrap();
         }
-        let s = sim.state();
         for (ix, &x) in sections.iter().enumerate() {
             for (iz, &z) in heights.iter().enumerate() {
-                // Shepard interpolation with each particle's own h and volume m/ρ.
-                let (mut num, mut den) = (0.0f64, 0.0f64);
-                for i in s.npb..s.pos.len() {
-                    let q = s.pos[i];
-                    let r = ((q[0] - x).powi(2) + (q[2] - z).powi(2)).sqrt() as f32;
-                    if r < 2.0 * s.h[i] {
-                        let w = Wendland::new(s.h[i], true).w(r) as f64 * s.mass[i] as f64
-                            / s.rhop[i] as f64;
-                        num += w * sim.pressure(s.rhop[i]) as f64;
-                        den += w;
-                    }
-                }
-                sum[ix][iz] += num / den;
+                sum[ix][iz] += common::vr_pressure_at(&sim, x, z);
             }
         }
-        let v2: f64 = (s.npb..s.pos.len())
-            .map(|i| (s.vel[i][0] as f64).powi(2) + (s.vel[i][2] as f64).powi(2))
-            .sum();
-        vrms_max = vrms_max.max((v2 / nf as f64).sqrt());
+        vrms_max = vrms_max.max(common::vr_rms_speed(&sim));
         samples += 1;
         t += 0.05;
     }

@@ -11,7 +11,6 @@ mod common;
 use std::path::{Path, PathBuf};
 use surge::case::{CaseDef, LoadOptions};
 use surge::sph::config::RunConfig;
-use surge::sph::kernel::{Kernel, Wendland};
 use surge::sph::particles::{FIXED, FLUID, Particles};
 use surge::vr::generate::generate_eulerian;
 use surge::vr::solver::{VrPhysics, VrRun, VrStart};
@@ -70,10 +69,7 @@ fn basin(kgc: i32) -> Basin {
         }
         let s = sim.state();
         assert_eq!(s.pos.len(), npb + nf, "kgc {kgc}: no particle may be lost");
-        let v2: f64 = (s.npb..s.pos.len())
-            .map(|i| (s.vel[i][0] as f64).powi(2) + (s.vel[i][2] as f64).powi(2))
-            .sum();
-        let vrms = (v2 / nf as f64).sqrt();
+        let vrms = common::vr_rms_speed(&sim);
         vrms_max = vrms_max.max(vrms);
         assert!(
             vrms < 0.05 * (gz * depth).sqrt(),
@@ -86,18 +82,7 @@ fn basin(kgc: i32) -> Basin {
         }
         for (ix, &x) in sections.iter().enumerate() {
             for (iz, &z) in heights.iter().enumerate() {
-                let (mut num, mut den) = (0.0f64, 0.0f64);
-                for i in s.npb..s.pos.len() {
-                    let q = s.pos[i];
-                    let r = ((q[0] - x).powi(2) + (q[2] - z).powi(2)).sqrt() as f32;
-                    if r < 2.0 * s.h[i] {
-                        let w = Wendland::new(s.h[i], true).w(r) as f64 * s.mass[i] as f64
-                            / s.rhop[i] as f64;
-                        num += w * sim.pressure(s.rhop[i]) as f64;
-                        den += w;
-                    }
-                }
-                sum[ix][iz] += num / den;
+                sum[ix][iz] += common::vr_pressure_at(&sim, x, z);
             }
         }
         samples += 1;

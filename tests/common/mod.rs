@@ -111,3 +111,30 @@ pub fn f3(v: &serde_json::Value) -> [f64; 3] {
 pub fn path_str(p: &std::path::Path) -> &str {
     p.to_str().expect("utf-8 path")
 }
+
+/// Pressure of an Eulerian VR run at (x, z) in its 2D plane: Shepard interpolation over the
+/// fluid with each particle's own h and volume m/ρ (tests/vr_hydrostatic.rs, tests/vr_kgc.rs).
+pub fn vr_pressure_at(sim: &surge::vr::solver::VrRun, x: f64, z: f64) -> f64 {
+    use surge::sph::kernel::{Kernel, Wendland};
+    let s = sim.state();
+    let (mut num, mut den) = (0.0f64, 0.0f64);
+    for i in s.npb..s.pos.len() {
+        let q = s.pos[i];
+        let r = ((q[0] - x).powi(2) + (q[2] - z).powi(2)).sqrt() as f32;
+        if r < 2.0 * s.h[i] {
+            let w = Wendland::new(s.h[i], true).w(r) as f64 * s.mass[i] as f64 / s.rhop[i] as f64;
+            num += w * sim.pressure(s.rhop[i]) as f64;
+            den += w;
+        }
+    }
+    num / den
+}
+
+/// Root-mean-square speed (x-z plane) of the fluid of an Eulerian VR run.
+pub fn vr_rms_speed(sim: &surge::vr::solver::VrRun) -> f64 {
+    let s = sim.state();
+    let v2: f64 = (s.npb..s.pos.len())
+        .map(|i| (s.vel[i][0] as f64).powi(2) + (s.vel[i][2] as f64).powi(2))
+        .sum();
+    (v2 / (s.pos.len() - s.npb) as f64).sqrt()
+}
