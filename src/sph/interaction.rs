@@ -487,8 +487,8 @@ pub(super) fn pair_terms<
         a.acc[1] += mass_j * (t[1] * f[0] + t[3] * f[1] + t[4] * f[2]);
         a.acc[2] += mass_j * (t[2] * f[0] + t[4] * f[1] + t[5] * f[2]);
     }
-    a.vd = a.vd.max(p.dot * p.inv_r2eta);
-    a.ar += mass_j * (p.dv[0] * g[0] + p.dv[1] * g[1] + p.dv[2] * g[2]) * (p.rho_i * p.inv_rho_j);
+    a.vd = a.vd.max(p.visc_dt());
+    a.ar += p.continuity(g);
     if BOUND {
         a.has_bound = true;
     } else if D::ENABLED {
@@ -813,10 +813,8 @@ fn bound_particle<K: Kernel, V: Viscosity, D: Ddt, const BATCH: bool, const AVX2
             if let Some((p, ..)) = make_pair(
                 &cx.k, cx.fourh2, eta2, pi, &di, pos[j], &nb[j], sh, massfluid,
             ) {
-                s_vd = s_vd.max(p.dot * p.inv_r2eta);
-                s_ar += p.mass_j
-                    * (p.dv[0] * p.fr[0] + p.dv[1] * p.fr[1] + p.dv[2] * p.fr[2])
-                    * (p.rho_i * p.inv_rho_j);
+                s_vd = s_vd.max(p.visc_dt());
+                s_ar += p.continuity(p.fr);
             }
         }
     }

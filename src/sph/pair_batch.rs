@@ -265,11 +265,9 @@ fn fluid_lanes<K: Kernel, V: Viscosity, D: Ddt, const BOUND: bool, const SERIES:
             for k in 0..3 {
                 acc[k][t] += pm * p.fr[k] + va[k];
             }
-            let vdt = keep_if(g.ok, p.dot * p.inv_r2eta);
+            let vdt = keep_if(g.ok, p.visc_dt());
             vd[t] = vd[t].max(vdt);
-            ar[t] += mass_j
-                * (p.dv[0] * p.fr[0] + p.dv[1] * p.fr[1] + p.dv[2] * p.fr[2])
-                * (p.rho_i * p.inv_rho_j);
+            ar[t] += p.continuity(p.fr);
             if BOUND {
                 any[t] |= g.ok;
             } else if D::ENABLED {
@@ -310,11 +308,9 @@ fn bound_lanes<K: Kernel>(
         for t in 0..L {
             let g = lane_geo(k, ch, t, fourh2, c.eta2);
             let p = lane_pair(&g, di, ch, t, massfluid);
-            let vdt = keep_if(g.ok, p.dot * p.inv_r2eta);
+            let vdt = keep_if(g.ok, p.visc_dt());
             vd[t] = vd[t].max(vdt);
-            ar[t] += p.mass_j
-                * (p.dv[0] * p.fr[0] + p.dv[1] * p.fr[1] + p.dv[2] * p.fr[2])
-                * (p.rho_i * p.inv_rho_j);
+            ar[t] += p.continuity(p.fr);
         }
     }
     (hsum(ar), hmax(vd))

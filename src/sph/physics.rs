@@ -20,6 +20,23 @@ pub struct Pair {
     pub mass_j: f32,
 }
 
+impl Pair {
+    /// The continuity term m_j (v_ij·g) ρ_i/ρ_j of spec §6.1 with the gradient `g` (∇_i W_ij,
+    /// or with KGC the blended corrected one).
+    #[inline(always)]
+    pub fn continuity(&self, g: [f32; 3]) -> f32 {
+        self.mass_j
+            * (self.dv[0] * g[0] + self.dv[1] * g[1] + self.dv[2] * g[2])
+            * (self.rho_i * self.inv_rho_j)
+    }
+
+    /// The viscous dt term (v_ij·r_ij)/(r² + η²) of spec §9.2 (its max over j).
+    #[inline(always)]
+    pub fn visc_dt(&self) -> f32 {
+        self.dot * self.inv_r2eta
+    }
+}
+
 /// Constants the pair terms use.
 #[derive(Debug, Clone, Copy)]
 pub struct PairConsts {
