@@ -5,11 +5,12 @@
 //! * lid-driven cavity (xml_cases/LidCavity2D_Def.xml) against Ghia, Ghia & Shin (1982):
 //!   centreline velocities u(z) at x = 0.5 and v(x) at z = 0.5;
 //! * circular Couette flow between cylinders (xml_cases/Couette2D_Def.xml) against
-//!   u_θ = A r + B/r, uncorrected and KGC 1;
+//!   u_θ = A r + B/r, uncorrected and KGC 1, and with the Neumann-by-Dirichlet walls
+//!   (Couette2D_Neumann_Def.xml);
 //! * half-channel Poiseuille flow with a Neumann (symmetry) top
 //!   (xml_cases/PoiseuilleHalf2D_Neumann_Def.xml) against the full channel's series.
 //!
-//! The runs that fail (KGC in the cavity, the Neumann walls in the cavity and the Couette flow)
+//! The runs that fail (KGC 2 in the cavity, the Neumann walls in the cavity)
 //! are `#[ignore]`d tests that state the measured failure (docs/kgc.md §11).
 //!
 //! Velocities are measured by a Shepard interpolation of all particles (fluid and wall: the wall
@@ -248,8 +249,9 @@ fn cavity(case: &Path, kgc: u8, re: usize, t_end: f64, t_avg: f64) -> CavityErro
 /// Circular Couette flow (xml_cases/Couette2D_Def.xml and Couette2D_Neumann_Def.xml): R1 = 1 m
 /// at ω1 = 0.005 rad/s, R2 = 2 m at ω2 = 0.001 rad/s, about +y. Returns (rms, max) over radial
 /// bins of |u_θ − (A r + B/r)|/(ω1 R1), the fluid particles binned by radius (bins of dp
-/// between R1 + dp and R2 − dp), averaged over the samples of the last `t_avg` seconds.
-fn couette(case: &Path, kgc: u8, t_end: f64, t_avg: f64) -> (f64, f64) {
+/// between R1 + dp and R2 − dp), averaged over the samples of the last `t_avg` seconds, and the
+/// fluid particles excluded.
+fn couette(case: &Path, kgc: u8, t_end: f64, t_avg: f64) -> (f64, f64, u64) {
     let (r1, r2, w1, w2) = (1.0f64, 2.0f64, 0.005f64, 0.001f64);
     let a = (w2 * r2 * r2 - w1 * r1 * r1) / (r2 * r2 - r1 * r1);
     let b = (w1 - w2) * r1 * r1 * r2 * r2 / (r2 * r2 - r1 * r1);
@@ -293,12 +295,13 @@ fn couette(case: &Path, kgc: u8, t_end: f64, t_avg: f64) -> (f64, f64) {
         emax = emax.max(e);
     }
     let rms = (e2 / nbins as f64).sqrt();
+    let lost = sim.nout_total().iter().sum();
     eprintln!(
-        "Couette {} kgc {kgc} t {t_end}: rms {rms:.4}, max {emax:.4} of omega1 R1, {} steps",
+        "Couette {} kgc {kgc} t {t_end}: rms {rms:.4}, max {emax:.4} of omega1 R1, {} steps, {lost} fluid excluded",
         case.display(),
         sim.step()
     );
-    (rms, emax)
+    (rms, emax, lost)
 }
 
 fn env_f64(name: &str, default: f64) -> f64 {
@@ -371,7 +374,7 @@ fn couette_dbc(kgc: u8) {
         "Couette2D",
         0.05,
     );
-    let (rms, max) = couette(&dbc, kgc, t_end, 1.0);
+    let (rms, max, _) = couette(&dbc, kgc, t_end, 1.0);
     // Measured (t = 9-10 s): rms 0.0054 and max 0.0073 of ω1 R1 uncorrected, 0.0055 and
     // 0.0074 with KGC 1 (the wall rows of the staircase cylinders lie within dp/2 of R1 and
     // R2, and the start-up transient has decayed to about 0.5%). A linear profile between the
@@ -390,8 +393,10 @@ fn couette_between_cylinders_kgc1_against_the_analytic_profile() {
     couette_dbc(1);
 }
 
+/// The Couette flow with one wall row per cylinder and the Neumann-by-Dirichlet walls
+/// (xml_cases/Couette2D_Neumann_Def.xml, KGC 1), the same measurement and bounds as the DBC
+/// runs above.
 #[test]
-#[ignore = "fails: with the Neumann-by-Dirichlet walls the Couette flow blows up (1856 of 3592 fluid particles excluded by density at t = 0.5 s, 3408 by t = 2 s; docs/kgc.md §11.2)"]
 fn couette_with_neumann_walls_against_the_analytic_profile() {
     let tmp = tempfile::tempdir().unwrap();
     let nm = gencase(
@@ -400,7 +405,13 @@ fn couette_with_neumann_walls_against_the_analytic_profile() {
         "Couette2D_Neumann",
         0.05,
     );
-    let (rms, max) = couette(&nm, 1, 10.0, 1.0);
+    let (rms, max, lost) = couette(&nm, 1, 10.0, 1.0);
+    // Measured (t = 9-10 s): rms 0.0071 and max 0.0091 of ω1 R1 (DBC: 0.0054 / 0.0073), no
+    // fluid particle excluded; the profile is about 1% of u_θ low across the gap. The same
+    // bounds as the DBC runs: a linear profile between the walls is 0.09 off at mid-gap, so
+    // 0.015 separates the Couette solution. (This run blew up with the difference form of the
+    // pressure term, before the symmetric form of docs/kgc.md §8; §11.2.)
+    assert_eq!(lost, 0, "fluid particles excluded");
     assert!(rms < 0.01 && max < 0.015, "rms {rms}, max {max}");
 }
 

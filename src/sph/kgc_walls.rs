@@ -20,9 +20,18 @@
 //! also get their tangential velocity by the same operator, ∂u_t/∂n = 0, with the normal
 //! velocity kept zero.
 //!
-//! A wall particle without fluid neighbours, or whose focal weight cannot carry the condition
-//! (`neumann::dirichlet_value` = None, or an amplification of the neighbours' values above
-//! [`AMPLIFICATION_MAX`]), keeps its DBC value. The fluid side is unchanged: the
+//! **Ill-conditioned wall particles.** Where b's own focal weight cannot carry the condition —
+//! `neumann::dirichlet_value` = None, an amplification of the neighbours' values above
+//! [`AMPLIFICATION_MAX`], or a coupling to the other wall values Σ_{k wall} |V_k n·W̃'_bk|
+//! above [`COUPLING_MAX`] times the focal weight — b takes the Shepard value of the fluid
+//! pressure with the hydrostatic term instead (the zeroth-order form of the same condition,
+//! Adami et al. 2012): p_b = Σ_j V_j W_bj (p_j + ρ0 g·(x_b − x_j)) / Σ_j V_j W_bj over its fluid
+//! neighbours j. The coupling limit is what keeps the Jacobi sweeps convergent: without it the
+//! lid particles just beyond the corners of xml_cases/LidCavity2D_Neumann_Def.xml (coupling
+//! 4.0-4.6, their only fluid neighbour the corner's, at the edge of the support) made the
+//! sweeps diverge, |p_b| = 2.4e9 Pa at the second step against 23 Pa in the fluid, and the
+//! fluid next to the lid reached 157 m/s (docs/kgc.md §11.1). A wall particle without fluid
+//! neighbours keeps its DBC value. The fluid side is unchanged: the
 //! corrected pressure gradient and divergence of the KGC solver (src/sph/interaction.rs) with
 //! the wall particles in the supports. One row of wall particles is enough (the correction
 //! restores the moments of the truncated support); the cases with this option use one row
@@ -49,9 +58,15 @@ pub const SWEEPS: usize = 30;
 /// Dirichlet value (a guard against a nearly vanishing focal weight along n, whose value would
 /// amplify the fluid's pressure noise; measured for Wendland, h = √2 dp, order 1: 2.8 on a
 /// flat lattice row, 1.4-4.4 on the staircase inner ring of xml_cases/Couette2D_Neumann_Def.xml,
-/// so it is not what makes that case fail, docs/kgc.md §11.2). Above it the particle keeps its
-/// DBC value.
+/// so it is not what made that case fail, docs/kgc.md §11.2). Above it the particle takes the
+/// Shepard value (module doc).
 pub const AMPLIFICATION_MAX: f64 = 6.0;
+
+/// Largest accepted coupling Σ_{k wall} |V_k n·W̃'_bk| / |V_b n·W̃'_bb| of a wall particle to the
+/// other wall values. Below 1 on every Neumann row, the Jacobi sweeps are a contraction in the
+/// max norm (the Shepard and DBC values they read are fixed during the sweeps), so they cannot
+/// diverge. Above it the particle takes the Shepard value (module doc).
+pub const COUPLING_MAX: f64 = 0.95;
 
 /// What the walls keep between evaluations.
 #[derive(Debug, Clone, Default)]
@@ -96,8 +111,35 @@ struct Row {
 /// A neighbour j of a wall particle b: (j, V_j, W_bj, ∇_b W_bj, r = x_j − x_b, fluid).
 type Neighbour = (usize, f64, f64, [f64; 3], [f64; 3], bool);
 
-/// The condition of wall particle `b`, or None (no fluid neighbour, no normal, focal too weak).
-fn wall_row<K: Kernel>(k: &K, inp: &Input, order: Order, b: usize) -> Option<Row> {
+/// What a wall particle with fluid neighbours gets.
+enum Wall {
+    /// The Neumann condition, solved with the other rows.
+    Neumann(Row),
+    /// The condition is ill-conditioned at b: the Shepard value (b, p_b) of the fluid pressure.
+    Shepard(usize, f64),
+}
+
+/// Shepard value of the fluid pressure at b with the hydrostatic term,
+/// Σ_j V_j W_bj (p_j − ρ0 g·r_j) / Σ_j V_j W_bj over the fluid neighbours (r = x_j − x_b).
+fn shepard(inp: &Input, nbs: &[Neighbour], rho0_g: [f64; 3]) -> f64 {
+    let (mut s, mut sw) = (0.0, 0.0);
+    for &(j, v, w, _, r, fluid) in nbs {
+        if fluid {
+            s += v * w * (inp.press[j] as f64 - neumann::project(rho0_g, r));
+            sw += v * w;
+        }
+    }
+    if sw > 0.0 { s / sw } else { 0.0 }
+}
+
+/// The condition of wall particle `b`, or None (no fluid neighbour).
+fn wall_row<K: Kernel>(
+    k: &K,
+    inp: &Input,
+    order: Order,
+    rho0_g: [f64; 3],
+    b: usize,
+) -> Option<Wall> {
     let h = inp.c.h as f64;
     let fourh2 = 4.0 * h * h;
     let pb = inp.pos[b];
@@ -132,7 +174,9 @@ fn wall_row<K: Kernel>(k: &K, inp: &Input, order: Order, b: usize) -> Option<Row
     if nbs.is_empty() {
         return None;
     }
+    let nfluid = nbs.len();
     collect(inp.bound_cells, inp.massbound, false, &mut nbs);
+    let fallback = |nbs: &[Neighbour]| Some(Wall::Shepard(b, shepard(inp, &nbs[..nfluid], rho0_g)));
     let vb = (inp.massbound * inp.inv_rho[b]) as f64;
     let mut m = Moments::focal(vb, k.w(0.0) as f64);
     let mut nrm = [0.0f64; 3];
@@ -153,13 +197,15 @@ fn wall_row<K: Kernel>(k: &K, inp: &Input, order: Order, b: usize) -> Option<Row
     }
     let len = (nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]).sqrt();
     if !(len > 0.0) {
-        return None;
+        return fallback(&nbs);
     }
     let normal = nrm.map(|x| x / len);
     let c = Coeffs::new(&m, order, [true, !inp.two_d, true], h);
     let focal = neumann::project(c.focal, normal);
     // The condition must be carried by the focal weight (same test as dirichlet_value).
-    neumann::dirichlet_value(0.0, 0.0, focal, h)?;
+    if neumann::dirichlet_value(0.0, 0.0, focal, h).is_none() {
+        return fallback(&nbs);
+    }
     let mut row = Row {
         b,
         normal,
@@ -168,10 +214,13 @@ fn wall_row<K: Kernel>(k: &K, inp: &Input, order: Order, b: usize) -> Option<Row
         fluid_u: [0.0; 3],
         walls: Vec::new(),
     };
-    let mut amp = 0.0;
+    let (mut amp, mut coupling) = (0.0, 0.0);
     for &(j, v, w, g, _, fluid) in &nbs {
         let cw = v * neumann::project(c.weight(g, w), normal);
         amp += cw.abs();
+        if !fluid {
+            coupling += cw.abs();
+        }
         if fluid {
             row.fluid_p += cw * inp.press[j] as f64;
             for (acc, &u) in row.fluid_u.iter_mut().zip(&inp.vel[j]) {
@@ -181,7 +230,11 @@ fn wall_row<K: Kernel>(k: &K, inp: &Input, order: Order, b: usize) -> Option<Row
             row.walls.push((j, cw));
         }
     }
-    (amp <= AMPLIFICATION_MAX * focal.abs()).then_some(row)
+    if amp <= AMPLIFICATION_MAX * focal.abs() && coupling <= COUPLING_MAX * focal.abs() {
+        Some(Wall::Neumann(row))
+    } else {
+        fallback(&nbs)
+    }
 }
 
 impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V, D, SHIFT, C> {
@@ -202,19 +255,34 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
         let rho0 = self.phys.rhop0 as f64;
         let g = self.phys.gravity.map(|g| rho0 * g as f64);
         let k = self.kernel;
-        let rows: Vec<Row> = {
+        let walls: Vec<Wall> = {
             let inp = self.input();
             (0..npb)
                 .into_par_iter()
                 .with_min_len(64)
-                .filter_map(|b| wall_row(&k, &inp, order, b))
+                .filter_map(|b| wall_row(&k, &inp, order, g, b))
                 .collect()
         };
-        if rows.is_empty() {
+        if walls.is_empty() {
             return;
         }
-        // Jacobi sweeps on the pressures of the active wall particles (the others fixed).
+        // The Shepard values first: the sweeps read them as fixed values.
         let mut p: Vec<f64> = self.press[..npb].iter().map(|&x| x as f64).collect();
+        let mut set = Vec::with_capacity(walls.len());
+        let mut rows = Vec::with_capacity(walls.len());
+        for w in walls {
+            match w {
+                Wall::Neumann(r) => {
+                    set.push(r.b);
+                    rows.push(r);
+                }
+                Wall::Shepard(b, v) => {
+                    p[b] = v;
+                    set.push(b);
+                }
+            }
+        }
+        // Jacobi sweeps on the pressures of the Neumann rows (the others fixed).
         for _ in 0..SWEEPS {
             let next: Vec<f64> = rows
                 .iter()
@@ -228,11 +296,10 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
             }
         }
         let (bb, rho0, gamma) = (self.phys.b, self.phys.rhop0, self.phys.gamma);
-        for r in &rows {
+        for &i in &set {
             // Inverse Tait (the argument kept positive: below −B the flow has cavitated).
-            let rho = rho0 * (1.0 + p[r.b] as f32 / bb).max(1e-3).powf(1.0 / gamma);
+            let rho = rho0 * (1.0 + p[i] as f32 / bb).max(1e-3).powf(1.0 / gamma);
             let pr = self.eos.pressure(rho);
-            let i = r.b;
             self.p.rhop[i] = rho;
             self.press[i] = pr;
             self.inv_rho[i] = 1.0 / rho;
