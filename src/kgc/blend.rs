@@ -19,9 +19,9 @@
 //! solver is then exactly the uncorrected one (no division by a vanishing moment either).
 //! The blended gradient is Gᵠ_ij = φ_i G_ij + (1 − φ_i) ∇_i W_ij = ñ ∘ ∇_i W_ij + ã W_ij with
 //! ñᵅ = 1 + φ(nᵅ − 1), ãᵅ = φ nᵅ aᵅ, the same two-coefficient form as the corrected one.
-//! The solver's momentum equation uses it in the symmetric form (p_i + p_j) Gᵠ_ij, whose
-//! regularising term 2 p_i Σ_j V_j Gᵠ_ij is reduced by the correction to φ nᵅ βᵅ V_i W(0)/γ
-//! (+ (1 − φ) β) of the uncorrected one (docs/kgc.md §8, §11.1): the blend gives the free
+//! The solvers' momentum equation uses it in the conservative form
+//! (p_i Gᵠ_ij − p_j Gᵠ_ji)/(ρ_i ρ_j) (src/kgc/pressure.rs, docs/kgc.md §8): with φ = 0 for both
+//! particles of a pair its pressure term is the uncorrected one, so the blend gives the free
 //! surface back the full uncorrected restoring term.
 
 use super::Order;

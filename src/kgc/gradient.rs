@@ -103,6 +103,13 @@ pub struct Coeffs32 {
 }
 
 impl Coeffs32 {
+    /// The uncorrected gradient (ñ = 1, ã = 0): the coefficients of particles whose
+    /// operators are not corrected (the DBC boundary particles, docs/kgc.md §8 item 3).
+    pub const IDENTITY: Coeffs32 = Coeffs32 {
+        a: [0.0; 3],
+        n: [1.0; 3],
+    };
+
     /// The blended weight φ W̃'_ij + (1 − φ) ∇_i W_ij in single precision.
     #[inline(always)]
     pub fn weight(&self, grad: [f32; 3], w: f32) -> [f32; 3] {

@@ -23,6 +23,7 @@ pub mod moments;
 pub mod neumann;
 pub mod normalise;
 pub mod pointset;
+pub mod pressure;
 
 /// Order of the gradient correction (`KernelGradientCorrection` 1 or 2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -7,6 +7,7 @@ use super::kernel::Kernel;
 use super::pair_batch::{self, Lanes};
 use super::physics::{Ddt, Pair, PairConsts, Viscosity};
 use crate::kgc::correction::Correction;
+use crate::kgc::gradient::Coeffs32;
 use rayon::prelude::*;
 
 /// Results of one force evaluation, per particle (same order as the particle arrays).
@@ -72,6 +73,9 @@ pub struct Scratch {
     /// f32 positions relative to the grid origin, for the candidate filter only.
     pf: Soa,
     nb: Vec<NbData>,
+    /// The blended KGC coefficients of every particle (src/sph/kgc_pass.rs, `coefficients`;
+    /// the identity for boundary particles; empty without KGC).
+    kgc: Vec<Coeffs32>,
 }
 
 /// Positions as three f32 arrays.
@@ -332,6 +336,9 @@ pub(super) struct Ctx<'a, K, V, D> {
     pub(super) w0: f64,
     pub(super) fourh2: f32,
     pub(super) thr: f32,
+    /// With KGC, the blended coefficients ñ_j, ã_j of every particle j of this evaluation
+    /// (docs/kgc.md §8; empty without KGC).
+    pub(super) kgc: &'a [Coeffs32],
 }
 
 /// What every pair term of fluid particle i reads about i and the kind of neighbour.
@@ -407,7 +414,7 @@ fn fluid_rows<
             ) else {
                 continue;
             };
-            pair_terms::<K, V, D, SHIFT, BOUND, SERIES, C>(cx, &fi, a, j, dj, &p, tens, p.fr);
+            pair_terms::<K, V, D, SHIFT, BOUND, SERIES, C>(cx, &fi, a, j, dj, &p, tens, p.fr, p.fr);
         }
     }
     *acc_out = acc;
@@ -436,21 +443,19 @@ pub(super) fn pair_terms<
     p: &Pair,
     tens: f32,
     g: [f32; 3],
+    prs: [f32; 3],
 ) {
     let inp = cx.inp;
     let c = &inp.c;
     let (di, mass_j) = (&fi.di, fi.mass_j);
     let va = cx.visc.ace(c, fi.visco, p);
     if C::ENABLED {
-        // The symmetric form (p_i + p_j) Gᵠ_ij with the blended corrected gradient: the
-        // consistent difference form plus its particle-regularising and wall-repelling term
-        // 2 p_i Σ_j V_j Gᵠ_ij (docs/kgc.md §8, §11.1). Only the p_j part is summed per pair:
-        // the p_i part is p_i/ρ_i times the sums of m_j Gᵠ/ρ_j, which are the moment sums,
-        // added after the loop (src/sph/kgc_pass.rs, `pi_terms`).
-        let pm = -mass_j * dj.p_rho * di.inv_rho;
-        a.acc[0] += pm * g[0] + va[0];
-        a.acc[1] += pm * g[1] + va[1];
-        a.acc[2] += pm * g[2] + va[2];
+        // The conservative pressure term with the blended corrected gradients of both
+        // particles, m_j (p_i Gᵠ_ij − p_j Gᵠ_ji)/(ρ_i ρ_j), given as `prs` without m_j
+        // (src/kgc/pressure.rs; docs/kgc.md §8).
+        a.acc[0] += -mass_j * prs[0] + va[0];
+        a.acc[1] += -mass_j * prs[1] + va[1];
+        a.acc[2] += -mass_j * prs[2] + va[2];
         if K::TENSILE {
             // The cubic kernel's tensile correction keeps the uncorrected gradient.
             let tm = -mass_j * tens * (di.tensile + dj.tensile);
@@ -665,7 +670,15 @@ pub fn compute_on<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correct
         w0,
         fourh2,
         thr,
+        kgc: &[],
     };
+    // With KGC, every particle's coefficients first: the conservative pressure term of a pair
+    // needs those of both particles (docs/kgc.md §8).
+    let mut kgc = std::mem::take(&mut scratch.kgc);
+    if C::ENABLED {
+        super::kgc_pass::coefficients::<K, V, D, C>(&cx, &mut kgc);
+    }
+    let cx = Ctx { kgc: &kgc, ..cx };
 
     let (ace_b, ace_f) = out.ace.split_at_mut(npb);
     let (ar_b, ar_f) = out.ar.split_at_mut(npb);
@@ -687,6 +700,7 @@ pub fn compute_on<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correct
         (false, false) => passes::<K, V, D, SHIFT, C, true, false>(&cx, ar_b, vd_b, outs),
         (false, true) => passes::<K, V, D, SHIFT, C, true, true>(&cx, ar_b, vd_b, outs),
     }
+    scratch.kgc = kgc;
     out.scratch = scratch;
 }
 

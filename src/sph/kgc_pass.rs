@@ -1,16 +1,14 @@
-//! The corrected solver's fluid particle (docs/kgc.md §8): the kernel-gradient correction of
-//! particle i needs only i's own moment sums, so each fluid particle runs three loops over its
-//! pairs, gathered once ([`gather`]: cell search, candidate filter, 2h test and kernel values,
-//! the same as the uncorrected force loop of src/sph/interaction.rs):
-//! 1. the moment sums over its fluid and boundary neighbours (src/kgc/moments.rs, with
-//!    V_j = m_j/ρ_j and the focal point's V_i W(0));
-//! 2. the coefficients a_i, n_i from them, blended toward the uncorrected gradient where the
-//!    support is truncated by a free surface (src/kgc/blend.rs) ([`finish`]);
-//! 3. the pair terms with the corrected gradient, and the p_i parts of the pressure term from
-//!    the sums ([`pi_terms`]).
-//!
-//! No barrier between particles and no second neighbour search: the pairs stay in the
-//! worker's buffer between the loops.
+//! The corrected solver's fluid particles (docs/kgc.md §8), in two passes over each fluid
+//! particle's pairs, gathered by [`gather`] (cell search, candidate filter, 2h test and
+//! kernel values, the same as the uncorrected force loop of src/sph/interaction.rs):
+//! 1. [`coefficients`], before the force loop: the moment sums over the fluid and boundary
+//!    neighbours (src/kgc/moments.rs, with V_j = m_j/ρ_j and the focal point's V_i W(0)),
+//!    turned into the coefficients ñ_i, ã_i of the blended gradient Gᵠ_ij = ñ_i∘∇_i W_ij +
+//!    ã_i W_ij (src/kgc/blend.rs) ([`finish`]);
+//! 2. [`corrected_particle`], in the force loop: the pair terms with the corrected gradient
+//!    in the continuity equation and the conservative pressure term
+//!    m_j (p_i Gᵠ_ij − p_j Gᵠ_ji)/(ρ_i ρ_j) (src/kgc/pressure.rs), which needs the coefficients
+//!    of both particles: hence the pass before.
 use super::interaction::{Acc, Ctx, FocalI, Geo, Input, NbData, Row, Worker, filter, pair_from};
 use super::interaction::{pair_geo, pair_terms};
 use super::kernel::Kernel;
@@ -19,8 +17,47 @@ use crate::kgc::blend;
 use crate::kgc::correction::Correction;
 use crate::kgc::gradient::Coeffs32;
 use crate::kgc::moments::Moments;
+use crate::kgc::pressure::pressure_pair;
+use rayon::prelude::*;
 
-/// All sums of fluid particle `i` with the corrected gradient, added to `a`.
+/// Fills `out` (one entry per particle) with the blended coefficients of every fluid
+/// particle, and [`Coeffs32::IDENTITY`] for the boundary particles.
+pub(super) fn coefficients<K: Kernel, V: Viscosity, D: Ddt, C: Correction>(
+    cx: &Ctx<K, V, D>,
+    out: &mut Vec<Coeffs32>,
+) {
+    let inp = cx.inp;
+    let npb = inp.npb;
+    out.clear();
+    out.resize(inp.pos.len(), Coeffs32::IDENTITY);
+    out[npb..]
+        .par_iter_mut()
+        .enumerate()
+        .with_min_len(256)
+        .for_each_init(Worker::new, |w, (ii, k)| {
+            let i = ii + npb;
+            w.set_cell(inp, inp.grid.coords(inp.pos[i]), true);
+            let Worker {
+                fluid,
+                bound,
+                buf,
+                geo,
+                ..
+            } = w;
+            let nfl = gather(cx, i, fluid, buf, geo, 0);
+            let n = gather(cx, i, bound, buf, geo, nfl);
+            let (pf, pb) = geo[..n].split_at(nfl);
+            let (sf, sb) = if inp.two_d {
+                (sums::<C, true>(cx.nb, pf), sums::<C, true>(cx.nb, pb))
+            } else {
+                (sums::<C, false>(cx.nb, pf), sums::<C, false>(cx.nb, pb))
+            };
+            *k = finish::<C>(inp, cx.nb, i, &sf, &sb, cx.w0);
+        });
+}
+
+/// All sums of fluid particle `i` with the corrected gradient, added to `a` (its cell is set
+/// in `w`; the coefficients of this evaluation are in `cx.kgc`).
 #[inline(always)]
 pub(super) fn corrected_particle<
     K: Kernel,
@@ -45,15 +82,8 @@ pub(super) fn corrected_particle<
     let nfl = gather(cx, i, fluid, buf, geo, 0);
     let n = gather(cx, i, bound, buf, geo, nfl);
     let (pf, pb) = geo[..n].split_at(nfl);
-    let (sf, sb) = if cx.inp.two_d {
-        (sums::<C, true>(cx.nb, pf), sums::<C, true>(cx.nb, pb))
-    } else {
-        (sums::<C, false>(cx.nb, pf), sums::<C, false>(cx.nb, pb))
-    };
-    let k = finish::<C>(cx.inp, cx.nb, i, &sf, &sb, cx.w0);
-    pairs::<K, V, D, SHIFT, false, SERIES, C>(cx, i, pf, &k, a);
-    pairs::<K, V, D, SHIFT, true, SERIES, C>(cx, i, pb, &k, a);
-    pi_terms(cx.inp, &k, cx.nb[i].p_rho, &sf, &sb, &mut a.acc);
+    pairs::<K, V, D, SHIFT, false, SERIES, C>(cx, i, pf, a);
+    pairs::<K, V, D, SHIFT, true, SERIES, C>(cx, i, pb, a);
 }
 
 /// Writes to `geo[start..]` the pairs of fluid particle `i` with the particles of `rows`
@@ -109,7 +139,7 @@ fn sums<C: Correction, const TWO_D: bool>(nb: &[NbData], geo: &[Geo]) -> Sums {
 }
 
 /// The pair terms of fluid particle `i` over `geo` (fluid or boundary neighbours, `BOUND`)
-/// with the blended corrected gradient of coefficients `k`.
+/// with the blended corrected gradients of this evaluation (`cx.kgc`).
 #[inline(always)]
 fn pairs<
     K: Kernel,
@@ -123,34 +153,35 @@ fn pairs<
     cx: &Ctx<K, V, D>,
     i: usize,
     geo: &[Geo],
-    k: &Coeffs32,
     acc_out: &mut Acc,
 ) {
     // The sums live in a local copy (kept in registers), written back once.
     let mut acc = *acc_out;
     let fi = FocalI::new::<K, V, D, BOUND>(cx, i);
+    let ki = &cx.kgc[i];
     for g in geo {
         let j = g.j as usize;
         let dj = &cx.nb[j];
         let p = pair_from(g, &fi.di, dj, fi.mass_j);
-        let gk = k.weight(p.fr, g.w);
-        pair_terms::<K, V, D, SHIFT, BOUND, SERIES, C>(cx, &fi, &mut acc, j, dj, &p, g.tens, gk);
+        let gk = ki.weight(p.fr, g.w);
+        let kj = if BOUND {
+            &Coeffs32::IDENTITY
+        } else {
+            &cx.kgc[j]
+        };
+        let prs = pressure_pair(
+            fi.di.p_rho * p.inv_rho_j,
+            dj.p_rho * fi.di.inv_rho,
+            ki,
+            kj,
+            p.fr,
+            g.w,
+        );
+        pair_terms::<K, V, D, SHIFT, BOUND, SERIES, C>(
+            cx, &fi, &mut acc, j, dj, &p, g.tens, gk, prs,
+        );
     }
     *acc_out = acc;
-}
-
-/// The p_i part of the corrected pressure term of fluid particle i (docs/kgc.md §8), from its
-/// moment sums `sf` (fluid) and `sb` (boundary neighbours): with Gᵠ = ñ∘∇W + ã W and
-/// β_m = Σ_j m_j ∇_i W_ij/ρ_j, γ_m = Σ_j m_j W_ij/ρ_j (j ≠ i),
-/// −Σ_j m_j (p_i/(ρ_i ρ_j)) Gᵠ_ij = −(p_i/ρ_i) (ñ∘β_m + ã γ_m).
-#[inline(always)]
-fn pi_terms(inp: &Input, k: &Coeffs32, p_rho_i: f32, sf: &Sums, sb: &Sums, acc: &mut [f32; 3]) {
-    let (mf, mb) = (inp.massfluid, inp.massbound);
-    let gamma = mf * sf.gamma + mb * sb.gamma;
-    for (a, acc_a) in acc.iter_mut().enumerate() {
-        let beta = mf * sf.beta[a] + mb * sb.beta[a];
-        *acc_a -= p_rho_i * (k.n[a] * beta + k.a[a] * gamma);
-    }
 }
 
 /// The coefficients of fluid particle `i` from its fluid sums `sf` and boundary sums `sb`

@@ -24,6 +24,7 @@ use crate::kgc::blend;
 use crate::kgc::correction::{Correction, Kgc1, Kgc2, NoKgc};
 use crate::kgc::gradient::Coeffs32;
 use crate::kgc::moments::Moments;
+use crate::kgc::pressure::pressure_pair;
 use crate::sph::cells::{CellGrid, CellRanges, for_neighbour_rows};
 use crate::sph::config::{KernelKind, RunConfig, StepAlgorithm, ViscoKind};
 use crate::sph::particles::Particles;
@@ -357,6 +358,31 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                 )
             })
             .collect();
+        // With KGC, every particle's blended coefficients first: the conservative pressure
+        // term of a pair needs those of both particles (docs/vr.md §8, src/kgc/pressure.rs).
+        let kgc: Vec<Coeffs32> = if C::ENABLED {
+            (0..np)
+                .into_par_iter()
+                .map_init(Vec::<VrPair>::new, |pairs, i| {
+                    if i < npb {
+                        return Coeffs32::IDENTITY;
+                    }
+                    let c = grid.coords(self.p.pos[i]);
+                    let g = &grids[reach_of(self.h[i]).min(grids.len() - 1)];
+                    pairs.clear();
+                    for_neighbour_rows(g, &ranges, c, |rg, _shift| {
+                        pairs.extend(
+                            order[rg]
+                                .iter()
+                                .filter_map(|&jj| self.vr_pair(i, jj as usize)),
+                        );
+                    });
+                    self.kgc_coeffs(i, pairs, &inv_rho)
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         // The pair constants that do not depend on h̄.
         let base = pair_base(&ph);
         let res: Vec<([f32; 3], f32, f32)> = (0..np)
@@ -374,38 +400,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                 let mut visc_dt = 0.0f32;
                 let c = grid.coords(pi);
                 let g = &grids[reach_of(hi_).min(grids.len() - 1)];
-                // The pair of i with j inside the support 2h̄_ij, or None.
-                let geo = |j: usize| -> Option<VrPair> {
-                    if j == i || (!fluid_i && j < npb) {
-                        return None;
-                    }
-                    let pj = self.p.pos[j];
-                    let dx = [
-                        (pi[0] - pj[0]) as f32,
-                        (pi[1] - pj[1]) as f32,
-                        (pi[2] - pj[2]) as f32,
-                    ];
-                    let r2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
-                    let hb = 0.5 * (hi_ + self.h[j]);
-                    if r2 >= 4.0 * hb * hb || r2 < 1e-18 {
-                        return None;
-                    }
-                    let r = r2.sqrt();
-                    let (w, fac, dwdh) = wendland_pair(r, r2, hb, two_d);
-                    let ghj = self.grad_h[j];
-                    // Symmetric gradient ∇̄W_ij = fac x_ij + ¼ ∂W/∂h (∇h_i − ∇h_j).
-                    let fr = [0, 1, 2].map(|a| fac * dx[a] + 0.25 * dwdh * (ghi[a] - ghj[a]));
-                    Some(VrPair {
-                        j: j as u32,
-                        dx,
-                        r2,
-                        hb,
-                        w,
-                        fac,
-                        dwdh,
-                        fr,
-                    })
-                };
+                let geo = |j: usize| self.vr_pair(i, j);
                 // The pair terms; `gk` is the gradient of the pressure term and the velocity
                 // divergence: ∇̄W_ij, or with KGC (`corrected`) the blended corrected Gᵠ_ij of
                 // docs/vr.md §8.
@@ -447,9 +442,20 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                     }
                     // Momentum (§3.3): pressure, viscosity, S_ME.
                     let inv_rho_j = inv_rho[j];
-                    let pfac = -mj * (press[i] + press[j]) * (inv_rho_i * inv_rho_j);
-                    for a in 0..3 {
-                        ace[a] += pfac * gk[a];
+                    let rr = inv_rho_i * inv_rho_j;
+                    if corrected {
+                        // The conservative corrected pressure term (src/kgc/pressure.rs):
+                        // m_j (p_i Gᵠ_ij − p_j Gᵠ_ji)/(ρ_i ρ_j).
+                        let pp =
+                            pressure_pair(press[i] * rr, press[j] * rr, &kgc[i], &kgc[j], fr, w);
+                        for a in 0..3 {
+                            ace[a] -= mj * pp[a];
+                        }
+                    } else {
+                        let pfac = -mj * (press[i] + press[j]) * rr;
+                        for a in 0..3 {
+                            ace[a] += pfac * gk[a];
+                        }
                     }
                     let eta2 = 0.01 * hb * hb;
                     let inv_r2eta = 1.0 / (r2 + eta2);
@@ -502,13 +508,13 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                     }
                 };
                 if C::ENABLED && fluid_i {
-                    // KGC (docs/vr.md §8): the pairs gathered once, the moments and
-                    // coefficients of i from them, then the pair terms.
+                    // KGC (docs/vr.md §8): the pairs gathered, then the pair terms with the
+                    // coefficients of this evaluation.
                     pairs.clear();
                     for_neighbour_rows(g, &ranges, c, |rg, _shift| {
                         pairs.extend(order[rg].iter().filter_map(|&jj| geo(jj as usize)));
                     });
-                    let k = self.kgc_coeffs(i, pairs, &inv_rho);
+                    let k = kgc[i];
                     for q in pairs.iter() {
                         body(q, k.weight(q.fr, q.w), true);
                     }
@@ -538,6 +544,42 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             r.visc_dt = r.visc_dt.max(v);
         }
         r
+    }
+
+    /// The pair of particle i with j inside the support 2h̄_ij (j ≠ i; boundary particles
+    /// pair only with fluid ones), or None.
+    #[inline(always)]
+    fn vr_pair(&self, i: usize, j: usize) -> Option<VrPair> {
+        let npb = self.p.npb;
+        if j == i || (i < npb && j < npb) {
+            return None;
+        }
+        let (pi, pj) = (self.p.pos[i], self.p.pos[j]);
+        let dx = [
+            (pi[0] - pj[0]) as f32,
+            (pi[1] - pj[1]) as f32,
+            (pi[2] - pj[2]) as f32,
+        ];
+        let r2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
+        let hb = 0.5 * (self.h[i] + self.h[j]);
+        if r2 >= 4.0 * hb * hb || r2 < 1e-18 {
+            return None;
+        }
+        let r = r2.sqrt();
+        let (w, fac, dwdh) = wendland_pair(r, r2, hb, self.phys.two_d);
+        let (ghi, ghj) = (self.grad_h[i], self.grad_h[j]);
+        // Symmetric gradient ∇̄W_ij = fac x_ij + ¼ ∂W/∂h (∇h_i − ∇h_j).
+        let fr = [0, 1, 2].map(|a| fac * dx[a] + 0.25 * dwdh * (ghi[a] - ghj[a]));
+        Some(VrPair {
+            j: j as u32,
+            dx,
+            r2,
+            hb,
+            w,
+            fac,
+            dwdh,
+            fr,
+        })
     }
 
     /// The blended KGC coefficients of fluid particle i (docs/vr.md §8) from its pairs: the
