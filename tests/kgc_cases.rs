@@ -503,10 +503,15 @@ fn cavity_re400_convergence_study() {
     }
 }
 
+/// The cavity with one-row Neumann-by-Dirichlet walls (LidCavity2D_Neumann_Def.xml, KGC 1) at
+/// the dp of [`lid_driven_cavity_re100_kgc1_below_uncorrected`]: no fluid lost or leaked, and
+/// the error below the uncorrected run's bound.
 #[test]
-#[ignore = "fails: with the Neumann-by-Dirichlet walls the cavity blows up (574 of 576 fluid particles excluded by density at t = 0.25 s, dp 0.04; docs/kgc.md §11.1)"]
+#[ignore = "fails: fluid leaks through the one-row right wall under the downstream top corner from t = 0.5 s (28 of 576 fluid particles out by position, 13 outside the cavity by t = 4 s, dp 0.04), though rms 0.070 U, max 0.132 U against Ghia (DBC: 0.167 / 0.411, KGC 1 with DBC 0.13 / 0.31); docs/kgc.md §11.1"]
 fn lid_driven_cavity_re100_neumann_walls() {
     let e = cavity_quick("LidCavity2D_Neumann_Def.xml", 1);
+    assert_eq!((e.lost, e.outside), (0, 0), "fluid lost or leaked");
+    // The uncorrected run's bound (rms 0.2 U; a fluid at rest scores 0.308).
     assert!(e.rms < 0.2, "rms {}", e.rms);
 }
 
