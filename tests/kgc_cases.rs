@@ -507,7 +507,7 @@ fn cavity_re400_convergence_study() {
 /// the dp of [`lid_driven_cavity_re100_kgc1_below_uncorrected`]: no fluid lost or leaked, and
 /// the error below the uncorrected run's bound.
 #[test]
-#[ignore = "fails: fluid leaks through the one-row right wall under the downstream top corner from t = 0.5 s (28 of 576 fluid particles out by position, 13 outside the cavity by t = 4 s, dp 0.04), though rms 0.070 U, max 0.132 U against Ghia (DBC: 0.167 / 0.411, KGC 1 with DBC 0.13 / 0.31); docs/kgc.md §11.1"]
+#[ignore = "fails: fluid leaks through the one-row right wall under the downstream top corner from t = 0.5 s (28 of 576 fluid particles out by position, 13 outside the cavity by t = 4 s, dp 0.04), though rms 0.070 U, max 0.132 U against Ghia (DBC: 0.167 / 0.411, KGC 1 with DBC 0.119 / 0.284); docs/kgc.md §11.1"]
 fn lid_driven_cavity_re100_neumann_walls() {
     let e = cavity_quick("LidCavity2D_Neumann_Def.xml", 1);
     assert_eq!((e.lost, e.outside), (0, 0), "fluid lost or leaked");
