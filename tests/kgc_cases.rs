@@ -466,7 +466,7 @@ fn poiseuille_half_channel_with_a_neumann_top_follows_the_series() {
 
 /// The cavity with KGC 2 at the dp of [`lid_driven_cavity_re100_kgc1_below_uncorrected`].
 #[test]
-#[ignore = "fails: with KGC 2 one fluid particle leaks through the lid by t = 1 s at dp 0.04 and the kinetic energy grows 2.7-fold from t = 1 s to 2 s (KGC 1: halves): its rms 0.117 U is not that of a sound flow (docs/kgc.md §11.1)"]
+#[ignore = "fails: with KGC 2 and the conservative pressure term (docs/kgc.md §8) the error falls to rms 0.125 U, max 0.305 U (uncorrected 0.167 / 0.412) with no fluid excluded, but one fluid particle leaks through the sliding DBC lid by t = 4 s at dp 0.04 (docs/kgc.md §11.1)"]
 fn lid_driven_cavity_re100_kgc2_below_uncorrected() {
     let e0 = cavity_quick("LidCavity2D_Def.xml", 0);
     let e = cavity_quick("LidCavity2D_Def.xml", 2);

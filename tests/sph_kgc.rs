@@ -175,8 +175,9 @@ fn dam_break(orders: &[i32]) {
         // After the impact the corrected solver excludes particles by density (RhopOut
         // 700/1300) where fluid is driven into the DBC wall during the run-up and the
         // overturning (docs/kgc.md §10; the uncorrected run loses 9, by position): 5% bounds
-        // the measured 3.1% (kgc 1; 4.3% with the difference form used before) and catches a
-        // failing limiter (90% lost).
+        // the measured 1.4% (kgc 1) and 3.9% (kgc 2; 3.1% and 8.9% with the symmetric form
+        // used before, 4.3% with the difference form before that) and catches a failing
+        // limiter (90% lost).
         assert!(
             lost * 20 <= nf0,
             "kgc {kgc}: {lost} of {nf0} excluded by {t_end} s"
@@ -197,8 +198,10 @@ fn dam_break_with_kgc1_stays_stable_and_tracks_the_experiment() {
     dam_break(&[1]);
 }
 
+/// With the conservative pressure term (docs/kgc.md §8) KGC 2 passes the same bounds;
+/// measured: max |v| 21.6 m/s, none excluded by 0.7 s and 49 (3.9%) by 1.5 s, rms front
+/// error 0.171 L (with the previous symmetric form: 17.1 m/s, 14 and 111, 0.182 L).
 #[test]
-#[ignore = "fails: with KGC 2 and its order-2 limiter the dp-0.04 dam break stays bounded (max |v| 17.1 m/s, rms front error 0.182 L) but excludes 14 of 1250 fluid particles by 0.7 s and 111 by 1.5 s, all by density, beyond the 1% and 5% bounds (docs/kgc.md §8.2)"]
 fn dam_break_with_kgc2_stays_stable_and_tracks_the_experiment() {
     dam_break(&[2]);
 }
@@ -246,13 +249,13 @@ fn check_hydrostatic(kgc: i32) {
     eprintln!("kgc {kgc}: worst pressure error {e:.4} of rho0 g H, rms speed {v:.4} m/s");
     // At least as good as the uncorrected solver (its own bound is 4%,
     // tests/sph_hydrostatic.rs), with 0.2% of rho0 g H for the different summation. Measured:
-    // uncorrected 0.0283, kgc 1 0.0191.
+    // uncorrected 0.0283, kgc 1 0.0176, kgc 2 0.0077.
     assert!(
         e < e0 + 0.002,
         "kgc {kgc}: pressure error {e} vs uncorrected {e0}"
     );
     // Spurious currents: 5% of sqrt(g H), as for the uncorrected solver (measured 0.146 m/s
-    // uncorrected, 0.111 m/s kgc 1).
+    // uncorrected, 0.123 m/s kgc 1, 0.306 m/s kgc 2).
     assert!(
         v < 0.05 * (9.81f64 * 15.0).sqrt(),
         "kgc {kgc}: rms speed {v}"
@@ -264,8 +267,10 @@ fn still_water_with_kgc1_is_hydrostatic() {
     check_hydrostatic(1);
 }
 
+/// KGC 2 was unstable here with the previous symmetric pressure term (a disturbance from the
+/// floor corners, NaN before 6 s); with the conservative term (docs/kgc.md §8) measured:
+/// worst pressure error 0.0077 of rho0 g H, rms speed at most 0.306 m/s.
 #[test]
-#[ignore = "fails: with KGC 2 the still-water basin at dp 0.5 is unstable even with the order-2 limiter: a disturbance from the floor corners grows to 2-4 m/s by 1.5 s and ends in NaN before 6 s (docs/kgc.md §8.2)"]
 fn still_water_with_kgc2_is_hydrostatic() {
     check_hydrostatic(2);
 }

@@ -194,7 +194,7 @@ fn refined_basin_with_kgc1_is_hydrostatic() {
 }
 
 #[test]
-#[ignore = "fails: with KGC 2 the refined basin at dp 1 becomes unstable from about 0.4 s (dt falls, the first particle leaves at 0.5 s, 250 of 945 fluid particles excluded by 4 s through surge run); unchanged with the order-2 limiter of docs/kgc.md §8.2 (rms speed 0.64 m/s at 0.4 s); the uniform KGC 2 fails in still water too (tests/sph_kgc.rs), earlier and worse here"]
+#[ignore = "fails: with KGC 2 and the conservative pressure term (docs/kgc.md §8) the refined basin at dp 1 is stable (none of 945 fluid particles excluded, rms speed at most 0.46 m/s, band drift 0.22 m) but its transition section is 7.5% of rho0 g H off (coarse 1.4%, fine 2.9%; bound 6%); with the previous symmetric form it blew up from 0.4 s"]
 fn refined_basin_with_kgc2_is_hydrostatic() {
     let b = basin(2);
     check(2, &b);

@@ -120,7 +120,7 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
         crate::vr::solver::check_options(&cfg, &case.parameters)?;
         if cfg.kgc == 2 {
             feature_warnings.push(
-                "KernelGradientCorrection=2 with VariableResolution=1 is experimental: unstable in the refined still-water basin (docs/vr.md §8.3); -kgc:1 is the tested coupling".into(),
+                "KernelGradientCorrection=2 with VariableResolution=1 is experimental: stable in the refined still-water basin but 7.5% of rho0 g H off at its transition band (docs/vr.md §8.3); -kgc:1 is the tested coupling".into(),
             );
         }
         let (_, _, xml_path, bi4_path) = solver_case::case_paths(&opts.casepath);
