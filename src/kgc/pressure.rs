@@ -1,8 +1,10 @@
 //! The conservative pressure term of the solvers with KGC (docs/kgc.md §8; VR: docs/vr.md §8):
 //! per pair, the corrected gradients of both particles,
 //!
-//!     (p_i Gᵠ_ij − p_j Gᵠ_ji)/(ρ_i ρ_j),   Gᵠ_ij = ñ_i∘∇_i W_ij + ã_i W_ij,
-//!                                           Gᵠ_ji = −ñ_j∘∇_i W_ij + ã_j W_ij
+//! ```text
+//! (p_i Gᵠ_ij − p_j Gᵠ_ji)/(ρ_i ρ_j),   Gᵠ_ij = ñ_i∘∇_i W_ij + ã_i W_ij,
+//!                                       Gᵠ_ji = −ñ_j∘∇_i W_ij + ã_j W_ij
+//! ```
 //!
 //! (∇_j W_ji = −∇_i W_ij). It is the partner of the corrected continuity equation
 //! dρ_i/dt = ρ_i Σ_j V_j (v_i − v_j)·Gᵠ_ij that conserves the total energy and, being
