@@ -37,16 +37,7 @@ pub(super) fn coefficients<K: Kernel, V: Viscosity, D: Ddt, C: Correction>(
         .for_each_init(Worker::new, |w, (ii, k)| {
             let i = ii + npb;
             w.set_cell(inp, inp.grid.coords(inp.pos[i]), true);
-            let Worker {
-                fluid,
-                bound,
-                buf,
-                geo,
-                ..
-            } = w;
-            let nfl = gather(cx, i, fluid, buf, geo, 0);
-            let n = gather(cx, i, bound, buf, geo, nfl);
-            let (pf, pb) = geo[..n].split_at(nfl);
+            let (pf, pb) = gather_both(cx, w, i);
             let (sf, sb) = if inp.two_d {
                 (sums::<C, true>(cx.nb, pf), sums::<C, true>(cx.nb, pb))
             } else {
@@ -72,6 +63,19 @@ pub(super) fn corrected_particle<
     i: usize,
     a: &mut Acc,
 ) {
+    let (pf, pb) = gather_both(cx, w, i);
+    pairs::<K, V, D, SHIFT, false, SERIES, C>(cx, i, pf, a);
+    pairs::<K, V, D, SHIFT, true, SERIES, C>(cx, i, pb, a);
+}
+
+/// The pairs of fluid particle `i` (its cell set in `w`) with its fluid and its boundary
+/// neighbours, gathered into the worker's buffer by [`gather`].
+#[inline(always)]
+fn gather_both<'w, K: Kernel, V, D>(
+    cx: &Ctx<K, V, D>,
+    w: &'w mut Worker,
+    i: usize,
+) -> (&'w [Geo], &'w [Geo]) {
     let Worker {
         fluid,
         bound,
@@ -81,9 +85,7 @@ pub(super) fn corrected_particle<
     } = w;
     let nfl = gather(cx, i, fluid, buf, geo, 0);
     let n = gather(cx, i, bound, buf, geo, nfl);
-    let (pf, pb) = geo[..n].split_at(nfl);
-    pairs::<K, V, D, SHIFT, false, SERIES, C>(cx, i, pf, a);
-    pairs::<K, V, D, SHIFT, true, SERIES, C>(cx, i, pb, a);
+    geo[..n].split_at(nfl)
 }
 
 /// Writes to `geo[start..]` the pairs of fluid particle `i` with the particles of `rows`

@@ -369,14 +369,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                     }
                     let c = grid.coords(self.p.pos[i]);
                     let g = &grids[reach_of(self.h[i]).min(grids.len() - 1)];
-                    pairs.clear();
-                    for_neighbour_rows(g, &ranges, c, |rg, _shift| {
-                        pairs.extend(
-                            order[rg]
-                                .iter()
-                                .filter_map(|&jj| self.vr_pair(i, jj as usize)),
-                        );
-                    });
+                    self.gather_pairs(i, g, &ranges, &order, c, pairs);
                     self.kgc_coeffs(i, pairs, &inv_rho)
                 })
                 .collect()
@@ -510,10 +503,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                 if C::ENABLED && fluid_i {
                     // KGC (docs/vr.md §8): the pairs gathered, then the pair terms with the
                     // coefficients of this evaluation.
-                    pairs.clear();
-                    for_neighbour_rows(g, &ranges, c, |rg, _shift| {
-                        pairs.extend(order[rg].iter().filter_map(|&jj| geo(jj as usize)));
-                    });
+                    self.gather_pairs(i, g, &ranges, &order, c, pairs);
                     let k = kgc[i];
                     for q in pairs.iter() {
                         body(q, k.weight(q.fr, q.w), true);
@@ -580,6 +570,27 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             dwdh,
             fr,
         })
+    }
+
+    /// Replaces `pairs` by the pairs of particle i ([`Self::vr_pair`]) over the cells of `g`
+    /// around its cell `c` (`ranges`, `order`: the cell list of this evaluation).
+    fn gather_pairs(
+        &self,
+        i: usize,
+        g: &CellGrid,
+        ranges: &CellRanges,
+        order: &[u32],
+        c: [usize; 3],
+        pairs: &mut Vec<VrPair>,
+    ) {
+        pairs.clear();
+        for_neighbour_rows(g, ranges, c, |rg, _shift| {
+            pairs.extend(
+                order[rg]
+                    .iter()
+                    .filter_map(|&jj| self.vr_pair(i, jj as usize)),
+            );
+        });
     }
 
     /// The blended KGC coefficients of fluid particle i (docs/vr.md §8) from its pairs: the
