@@ -1,7 +1,8 @@
 //! The batched pair loop (src/sph/pair_batch.rs) against the scalar one on the same particle
 //! state: the official dam breaks (3D cubic + tensile, artificial viscosity, Fourtakas DDT as
 //! the case sets them; 2D with Wendland and the other viscosity and DDT variants) after a few
-//! steps, so that velocities and density differences are non-zero.
+//! steps, so that velocities and density differences are non-zero. The same for the corrected
+//! solver (`-kgc:1|2`, src/sph/kgc_batch.rs against src/sph/kgc_pass.rs).
 mod common;
 use surge::case::{CaseDef, LoadOptions};
 use surge::generator::generate;
@@ -12,6 +13,21 @@ use surge::sph::{Stepper, build, setup};
 /// The official case `file` at `dp` with `tweak` applied to its run options, advanced `steps`
 /// steps.
 fn advanced(file: &str, dp: f64, steps: usize, tweak: impl Fn(&mut RunConfig)) -> Box<dyn Stepper> {
+    advanced_with(file, dp, steps, tweak).0
+}
+
+/// [`advanced`], with a function that builds another solver (run options changed by its
+/// argument) on the state the first one reached.
+#[allow(clippy::type_complexity)]
+fn advanced_with(
+    file: &str,
+    dp: f64,
+    steps: usize,
+    tweak: impl Fn(&mut RunConfig),
+) -> (
+    Box<dyn Stepper>,
+    Box<dyn Fn(&dyn Stepper, u8) -> Box<dyn Stepper>>,
+) {
     let def = common::shared().join("dsph_cases/01_DamBreak").join(file);
     let case = CaseDef::load(&def, &LoadOptions { dp: Some(dp) }).unwrap();
     let g = generate(&case).unwrap();
@@ -19,11 +35,16 @@ fn advanced(file: &str, dp: f64, steps: usize, tweak: impl Fn(&mut RunConfig)) -
     let mut cfg = RunConfig::from_parameters(&case.parameters, g.constants.cflnumber).unwrap();
     tweak(&mut cfg);
     let map = setup::default_map(&g, phys.h, &case.parameters.simulation_domain, cfg.periodic);
-    let mut sim = build(cfg, phys, setup::particles(&g), map, 0.0).unwrap();
+    let mut sim = build(cfg.clone(), phys, setup::particles(&g), map, 0.0).unwrap();
     for _ in 0..steps {
         sim.advance().unwrap();
     }
-    sim
+    let rebuild = move |s: &dyn Stepper, kgc: u8| {
+        let mut c = cfg.clone();
+        c.kgc = kgc;
+        build(c, phys, s.particles().clone(), map, s.time()).unwrap()
+    };
+    (sim, Box::new(rebuild))
 }
 
 fn forces(sim: &mut dyn Stepper, path: PairPath) -> Forces {
@@ -120,5 +141,124 @@ fn batched_lanes_match_the_scalar_loop_in_2d_variants() {
     for ddt in [3, 0] {
         let mut sim = advanced("CaseDambreakVal2D_Def.xml", 0.02, 20, |c| c.ddt = ddt);
         compare(&format!("2D Wendland artificial DDT{ddt}"), &mut *sim);
+    }
+}
+
+/// The batched corrected particle (src/sph/kgc_batch.rs) against the scalar corrected path
+/// (src/sph/kgc_pass.rs) with `compare`'s tolerance, and that tolerance against the size of
+/// the correction itself: the uncorrected forces at the same state (matched by Idp) differ from
+/// the corrected ones by more than 100 times the tolerance, so a missing or wrong corrected
+/// term could not pass. Why `compare`'s 2e-5 also holds here: the corrected terms are the
+/// same pair values summed in another order (lanes, and factored as ñ∘Σ c ∇W + ã Σ c W,
+/// src/sph/kgc_batch.rs), whose rounding `compare` bounds; the coefficients come from moment
+/// sums that differ by the same rounding (relative ~n ε = 1e-5 of Σ|term| at worst), and the
+/// coefficients are continuous functions of the moments with bounded slopes where they act
+/// (ñ ≤ 2 and the limiter ramps' slopes below 10, docs/kgc.md §8.1-8.2), so they pass it on
+/// without amplification beyond a factor of order 10 at the ramps, where it is still below
+/// 1e-5 of the field's scale (measured: at most a few 1e-7, printed).
+fn compare_corrected(
+    name: &str,
+    file: &str,
+    dp: f64,
+    steps: usize,
+    tweak: impl Fn(&mut RunConfig),
+) {
+    for kgc in [1u8, 2] {
+        let (mut sim, rebuild) = advanced_with(file, dp, steps, |c| {
+            tweak(c);
+            c.kgc = kgc;
+        });
+        let name = format!("{name} KGC {kgc}");
+        compare(&name, &mut *sim);
+        carried_match_exact(&name, &mut *sim);
+        let corrected = forces(&mut *sim, PairPath::Scalar);
+        let mut plain = rebuild(&*sim, 0);
+        let uncorrected = forces(&mut *plain, PairPath::Scalar);
+        let at: std::collections::HashMap<u32, usize> = plain
+            .particles()
+            .idp
+            .iter()
+            .enumerate()
+            .map(|(k, &id)| (id, k))
+            .collect();
+        let scale = max_abs(corrected.ace.iter().flat_map(|a| a.iter().copied()));
+        let mut d = 0.0f32;
+        for (k, id) in sim.particles().idp.iter().enumerate() {
+            for (c, u) in corrected.ace[k].iter().zip(uncorrected.ace[at[id]]) {
+                d = d.max((c - u).abs() / scale);
+            }
+        }
+        eprintln!("{name}: max |ace(KGC) - ace(uncorrected)|/max|ace| = {d:.2e}");
+        assert!(d > 2e-3, "{name}: the correction changes ace by only {d:e}");
+    }
+}
+
+#[test]
+fn batched_corrected_lanes_match_the_scalar_corrected_path_in_3d() {
+    // The case's cubic kernel (+ tensile term), artificial viscosity, DDT 2; and Wendland.
+    compare_corrected(
+        "3D cubic artificial DDT2",
+        "CaseDambreak_Def.xml",
+        0.04,
+        10,
+        |_| {},
+    );
+    compare_corrected(
+        "3D Wendland artificial DDT2",
+        "CaseDambreak_Def.xml",
+        0.04,
+        10,
+        |c| c.kernel = KernelKind::Wendland,
+    );
+}
+
+#[test]
+fn batched_corrected_lanes_match_the_scalar_corrected_path_in_2d() {
+    // The case's Wendland kernel, artificial viscosity, DDT 2; and cubic, laminar, no DDT.
+    compare_corrected(
+        "2D Wendland artificial DDT2",
+        "CaseDambreakVal2D_Def.xml",
+        0.02,
+        20,
+        |_| {},
+    );
+    compare_corrected(
+        "2D cubic laminar DDT0",
+        "CaseDambreakVal2D_Def.xml",
+        0.02,
+        20,
+        |c| {
+            c.kernel = KernelKind::Cubic;
+            c.visco_kind = ViscoKind::Laminar;
+            c.visco = 1e-4;
+            c.ddt = 0;
+        },
+    );
+}
+
+/// The coefficients the force loop hands on (docs/kgc.md §8.3) are those of the state it saw:
+/// after an evaluation with the pre-pass (`forces_on`), a second one at the same state that
+/// uses the carried coefficients (`forces_carried_on`, as `advance` does) gives the same
+/// forces, bit for bit, in each form of the loop. The force loop's moment sums are the
+/// pre-pass's (same pairs, same operations in the same order), so nothing but a wrong
+/// hand-over (a particle's coefficients given to another, a stale or missing entry) could
+/// change a bit; the correction moves ace by more than 2e-3 of its scale (`compare_corrected`).
+fn carried_match_exact(name: &str, sim: &mut dyn Stepper) {
+    for path in [PairPath::Scalar, PairPath::BatchBaseline, PairPath::Auto] {
+        let exact = forces(sim, path);
+        let carried = sim.forces_carried_on(path).unwrap().clone();
+        assert_eq!(exact.ace.len(), carried.ace.len());
+        for i in 0..exact.ace.len() {
+            assert_eq!(
+                exact.ace[i].map(f32::to_bits),
+                carried.ace[i].map(f32::to_bits),
+                "{name} {path:?}: ace of particle {i}"
+            );
+            assert_eq!(
+                exact.ar[i].to_bits(),
+                carried.ar[i].to_bits(),
+                "{name} {path:?}: ar of particle {i}"
+            );
+        }
     }
 }

@@ -25,6 +25,10 @@ pub struct Forces {
     pub shift_ok: Vec<bool>,
     /// Laminar+SPS: τ̂ computed from this evaluation's strain (used by the next one).
     pub tau_new: Vec<[f32; 6]>,
+    /// KGC: the blended coefficients of this evaluation's state (from the force loop's moment
+    /// sums; the identity for boundary particles), for the next evaluation (docs/kgc.md §8.3;
+    /// empty without KGC).
+    pub kgc_next: Vec<Coeffs32>,
     scratch: Scratch,
 }
 
@@ -52,6 +56,11 @@ pub struct Input<'a> {
     pub two_d: bool,
     /// Shifting mode (1 no bound, 2 no fixed, 3 full) when shifting is on.
     pub shift_mode: u8,
+    /// KGC: the coefficients the pairs use, carried from the previous evaluation (its
+    /// [`Forces::kgc_next`]; docs/kgc.md §8.3). When their length is not the particle count
+    /// (the first evaluation, or after particles were excluded) a pre-pass computes them
+    /// from this state.
+    pub kgc: &'a [Coeffs32],
 }
 
 /// What the pair loop reads of a neighbour, packed into one 32-byte record (one load instead of
@@ -321,8 +330,25 @@ pub(super) struct Acc {
     strain: [f32; 6],
 }
 
-/// Per fluid particle results.
-type FluidOut = ([f32; 3], f32, f32, [f32; 3], f32, bool, [f32; 6]);
+impl Acc {
+    /// The empty sums.
+    pub(super) fn zero() -> Acc {
+        Acc {
+            acc: [0.0; 3],
+            ar: 0.0,
+            vd: 0.0,
+            ddt_sum: 0.0,
+            has_bound: false,
+            sg: [0.0; 3],
+            sdiv: 0.0,
+            shift_ok: true,
+            strain: [0.0; 6],
+        }
+    }
+}
+
+/// Per fluid particle results (the last: KGC's coefficients for the next evaluation).
+type FluidOut = ([f32; 3], f32, f32, [f32; 3], f32, bool, [f32; 6], Coeffs32);
 
 /// Shared per-evaluation values of the fluid pass.
 pub(super) struct Ctx<'a, K, V, D> {
@@ -348,6 +374,8 @@ pub(super) struct FocalI {
     tau_i: [f32; 6],
     pub(super) mass_j: f32,
     pub(super) visco: f32,
+    /// KGC: i's coefficients (set by the batched corrected loop, src/sph/kgc_batch.rs).
+    pub(super) kgc: Coeffs32,
 }
 
 impl FocalI {
@@ -367,6 +395,7 @@ impl FocalI {
             tau_i: if V::SPS { inp.tau[i] } else { [0.0; 6] },
             mass_j,
             visco,
+            kgc: Coeffs32::IDENTITY,
         }
     }
 }
@@ -536,20 +565,16 @@ fn fluid_particle<
 ) -> FluidOut {
     let inp = cx.inp;
     w.set_cell(inp, inp.grid.coords(inp.pos[i]), true);
-    let mut a = Acc {
-        acc: [0.0; 3],
-        ar: 0.0,
-        vd: 0.0,
-        ddt_sum: 0.0,
-        has_bound: false,
-        sg: [0.0; 3],
-        sdiv: 0.0,
-        shift_ok: true,
-        strain: [0.0; 6],
-    };
+    let mut a = Acc::zero();
+    let mut next = Coeffs32::IDENTITY;
     if C::ENABLED {
-        super::kgc_pass::corrected_particle::<K, V, D, SHIFT, SERIES, C>(cx, w, i, &mut a);
-    } else if BATCH && pair_batch::supported::<V, D, SHIFT, SERIES, C>() {
+        next = if BATCH && pair_batch::supported::<V, D, SHIFT, SERIES>() {
+            // The same sums in lanes (src/sph/kgc_batch.rs).
+            super::kgc_batch::corrected_particle::<K, V, D, SERIES, C, AVX2>(cx, w, i, &mut a)
+        } else {
+            super::kgc_pass::corrected_particle::<K, V, D, SHIFT, SERIES, C>(cx, w, i, &mut a)
+        };
+    } else if BATCH && pair_batch::supported::<V, D, SHIFT, SERIES>() {
         // The same sums, gathered into lanes (src/sph/pair_batch.rs).
         let Worker {
             fluid,
@@ -583,7 +608,7 @@ fn fluid_particle<
     } else {
         [0.0; 6]
     };
-    (a.acc, a.ar, a.vd, a.sg, a.sdiv, a.shift_ok, tau_new)
+    (a.acc, a.ar, a.vd, a.sg, a.sdiv, a.shift_ok, tau_new, next)
 }
 
 /// Computes the forces on every particle; with `C` enabled the pressure gradient and velocity
@@ -613,6 +638,10 @@ pub fn compute_on<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correct
     out.visc_dt.resize(np, 0.0);
     if V::SPS {
         out.tau_new.resize(np, [0.0; 6]);
+    }
+    if C::ENABLED {
+        out.kgc_next.clear();
+        out.kgc_next.resize(np, Coeffs32::IDENTITY);
     }
     if SHIFT {
         out.shift_g.resize(np, [0.0; 3]);
@@ -674,11 +703,25 @@ pub fn compute_on<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correct
     };
     // With KGC, every particle's coefficients first: the conservative pressure term of a pair
     // needs those of both particles (docs/kgc.md §8).
+    // The form of the pair loops, chosen once per evaluation.
+    let avx2 = path == PairPath::Auto && has_avx2_fma();
+    // With KGC, the pairs use the coefficients carried from the previous evaluation (the
+    // conservative pressure term of a pair needs those of both particles, docs/kgc.md §8.3),
+    // or, where none are carried, those of this state from a pre-pass.
     let mut kgc = std::mem::take(&mut scratch.kgc);
-    if C::ENABLED {
-        super::kgc_pass::coefficients::<K, V, D, C>(&cx, &mut kgc);
+    let carried = inp.kgc.len() == np;
+    if C::ENABLED && !carried {
+        // (The moments need only the lane geometry: batched whatever the options.)
+        match (path == PairPath::Scalar, avx2) {
+            (true, _) => super::kgc_pass::coefficients::<K, V, D, C>(&cx, &mut kgc),
+            (false, false) => super::kgc_batch::coefficients::<K, V, D, C, false>(&cx, &mut kgc),
+            (false, true) => super::kgc_batch::coefficients::<K, V, D, C, true>(&cx, &mut kgc),
+        }
     }
-    let cx = Ctx { kgc: &kgc, ..cx };
+    let cx = Ctx {
+        kgc: if carried { inp.kgc } else { &kgc },
+        ..cx
+    };
 
     let (ace_b, ace_f) = out.ace.split_at_mut(npb);
     let (ar_b, ar_f) = out.ar.split_at_mut(npb);
@@ -692,9 +735,8 @@ pub fn compute_on<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correct
         shift_div: &mut out.shift_div,
         shift_ok: &mut out.shift_ok,
         tau_new: &mut out.tau_new,
+        kgc_next: &mut out.kgc_next,
     };
-    // The form of the pair loop, chosen once per evaluation.
-    let avx2 = path == PairPath::Auto && has_avx2_fma();
     match (path == PairPath::Scalar, avx2) {
         (true, _) => passes::<K, V, D, SHIFT, C, false, false>(&cx, ar_b, vd_b, outs),
         (false, false) => passes::<K, V, D, SHIFT, C, true, false>(&cx, ar_b, vd_b, outs),
@@ -887,6 +929,7 @@ struct FluidOuts<'o> {
     shift_div: &'o mut [f32],
     shift_ok: &'o mut [bool],
     tau_new: &'o mut [[f32; 6]],
+    kgc_next: &'o mut [Coeffs32],
 }
 
 /// The fluid pass; `SERIES` when [`super::physics::series_ok`] holds (no `powf` in the loop).
@@ -912,7 +955,24 @@ fn fluid_pass<
         vd: vd_f,
         ..
     } = o;
-    if !SHIFT && !V::SPS {
+    if !SHIFT && !V::SPS && C::ENABLED {
+        // Results written in place, with the coefficients for the next evaluation.
+        ace_f
+            .par_iter_mut()
+            .zip(ar_f.par_iter_mut())
+            .zip(vd_f.par_iter_mut())
+            .zip(o.kgc_next[npb..].par_iter_mut())
+            .enumerate()
+            .with_min_len(256)
+            .for_each_init(Worker::new, |w, (ii, (((acc, ar), vd), k))| {
+                let (a, r, v, .., next) =
+                    fluid_particle_on::<K, V, D, SHIFT, SERIES, C, BATCH, AVX2>(cx, w, ii + npb);
+                *acc = a;
+                *ar = r;
+                *vd = v;
+                *k = next;
+            });
+    } else if !SHIFT && !V::SPS {
         // Results written in place.
         ace_f
             .par_iter_mut()
@@ -936,7 +996,7 @@ fn fluid_pass<
                 fluid_particle_on::<K, V, D, SHIFT, SERIES, C, BATCH, AVX2>(cx, w, ii + npb)
             })
             .collect();
-        for (ii, (acc, r, v, g, div, ok, tau)) in results.into_iter().enumerate() {
+        for (ii, (acc, r, v, g, div, ok, tau, next)) in results.into_iter().enumerate() {
             ace_f[ii] = acc;
             ar_f[ii] = r;
             vd_f[ii] = v;
@@ -947,6 +1007,9 @@ fn fluid_pass<
             }
             if V::SPS {
                 o.tau_new[npb + ii] = tau;
+            }
+            if C::ENABLED {
+                o.kgc_next[npb + ii] = next;
             }
         }
     }

@@ -42,6 +42,12 @@ pub trait Kernel: Copy + Send + Sync + 'static {
     fn fac_sel(&self, r: f32, inv_r: f32) -> f32 {
         self.fac_inv(r, inv_r)
     }
+    /// [`Kernel::w`] without a branch (the corrected batched lanes, src/sph/kgc_batch.rs); the
+    /// same values.
+    #[inline(always)]
+    fn w_sel(&self, r: f32) -> f32 {
+        self.w(r)
+    }
 }
 
 /// Wendland C2: W = αD (1+2q)(1−q/2)⁴, fac = βD (1−q/2)³ (spec §3.1).
@@ -223,6 +229,15 @@ impl Kernel for Cubic {
         let fac_i = (self.c1 + self.d1 * q) * self.inv_h;
         if r > self.h { fac_o } else { fac_i }
     }
+    #[inline(always)]
+    fn w_sel(&self, r: f32) -> f32 {
+        // The two arms of `w`, the same operations, selected on r > h.
+        let q = r * self.inv_h;
+        let wq = 2.0 - q;
+        let w_o = self.a24 * wq * wq * wq;
+        let w_i = self.a2 * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
+        if r > self.h { w_o } else { w_i }
+    }
 }
 
 #[cfg(test)]
@@ -287,5 +302,28 @@ mod tests {
     fn tensile_factor_is_one_at_the_particle_spacing() {
         let c = Cubic::new(0.1, true);
         assert!((c.tensile_f(0.1 / 1.5) - 1.0).abs() < 1e-5);
+    }
+
+    #[test]
+    fn branch_free_forms_give_the_same_bits() {
+        // The batched lanes rely on it (src/sph/pair_batch.rs, src/sph/kgc_batch.rs): every
+        // pair term there is bitwise the scalar one.
+        for two_d in [true, false] {
+            let (c, w) = (Cubic::new(0.1, two_d), Wendland::new(0.1, two_d));
+            for i in 1..400 {
+                let r = i as f32 * 0.0005;
+                let inv_r = 1.0 / r;
+                assert_eq!(c.w_sel(r).to_bits(), c.w(r).to_bits(), "cubic w at {r}");
+                assert_eq!(w.w_sel(r).to_bits(), w.w(r).to_bits(), "wendland w at {r}");
+                let (f, t) = c.fac_tensile_inv(r, inv_r);
+                let (fs, ts) = c.fac_tensile_sel(r, inv_r);
+                assert_eq!(
+                    (fs.to_bits(), ts.to_bits()),
+                    (f.to_bits(), t.to_bits()),
+                    "{r}"
+                );
+                assert_eq!(c.fac_sel(r, inv_r).to_bits(), c.fac_inv(r, inv_r).to_bits());
+            }
+        }
     }
 }

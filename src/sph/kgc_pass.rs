@@ -38,17 +38,13 @@ pub(super) fn coefficients<K: Kernel, V: Viscosity, D: Ddt, C: Correction>(
             let i = ii + npb;
             w.set_cell(inp, inp.grid.coords(inp.pos[i]), true);
             let (pf, pb) = gather_both(cx, w, i);
-            let (sf, sb) = if inp.two_d {
-                (sums::<C, true>(cx.nb, pf), sums::<C, true>(cx.nb, pb))
-            } else {
-                (sums::<C, false>(cx.nb, pf), sums::<C, false>(cx.nb, pb))
-            };
-            *k = finish::<C>(inp, cx.nb, i, &sf, &sb, cx.w0);
+            *k = particle_coeffs::<K, V, D, C>(cx, i, pf, pb);
         });
 }
 
 /// All sums of fluid particle `i` with the corrected gradient, added to `a` (its cell is set
-/// in `w`; the coefficients of this evaluation are in `cx.kgc`).
+/// in `w`; the coefficients the pairs use are in `cx.kgc`); returns the coefficients of i at
+/// this state, for the next evaluation.
 #[inline(always)]
 pub(super) fn corrected_particle<
     K: Kernel,
@@ -62,10 +58,28 @@ pub(super) fn corrected_particle<
     w: &mut Worker,
     i: usize,
     a: &mut Acc,
-) {
+) -> Coeffs32 {
     let (pf, pb) = gather_both(cx, w, i);
     pairs::<K, V, D, SHIFT, false, SERIES, C>(cx, i, pf, a);
     pairs::<K, V, D, SHIFT, true, SERIES, C>(cx, i, pb, a);
+    particle_coeffs::<K, V, D, C>(cx, i, pf, pb)
+}
+
+/// The coefficients of fluid particle `i` from its pairs with the fluid (`pf`) and the
+/// boundary (`pb`).
+#[inline(always)]
+fn particle_coeffs<K, V, D, C: Correction>(
+    cx: &Ctx<K, V, D>,
+    i: usize,
+    pf: &[Geo],
+    pb: &[Geo],
+) -> Coeffs32 {
+    let (sf, sb) = if cx.inp.two_d {
+        (sums::<C, true>(cx.nb, pf), sums::<C, true>(cx.nb, pb))
+    } else {
+        (sums::<C, false>(cx.nb, pf), sums::<C, false>(cx.nb, pb))
+    };
+    finish::<C>(cx.inp, cx.nb, i, &sf, &sb, cx.w0)
 }
 
 /// The pairs of fluid particle `i` (its cell set in `w`) with its fluid and its boundary
@@ -190,7 +204,7 @@ fn pairs<
 /// (`w0` = W(0)): moments, corrected-gradient coefficients (with order 2, mixed with the
 /// first-order ones by the order-2 limiter, docs/kgc.md §8.2), free-surface blend.
 #[inline]
-fn finish<C: Correction>(
+pub(super) fn finish<C: Correction>(
     inp: &Input,
     nb: &[NbData],
     i: usize,
@@ -215,13 +229,13 @@ fn finish<C: Correction>(
 /// The moment sums of src/kgc/moments.rs in single precision, without the neighbour mass
 /// (applied once per kind of neighbour): Σ W/ρ_j, Σ W r/ρ_j, … over one kind.
 #[derive(Debug, Default, Clone, Copy)]
-struct Sums {
-    gamma: f32,
-    g1: [f32; 3],
-    zeta: [f32; 3],
-    beta: [f32; 3],
-    d1: [f32; 3],
-    psi: [f32; 3],
+pub(super) struct Sums {
+    pub(super) gamma: f32,
+    pub(super) g1: [f32; 3],
+    pub(super) zeta: [f32; 3],
+    pub(super) beta: [f32; 3],
+    pub(super) d1: [f32; 3],
+    pub(super) psi: [f32; 3],
 }
 
 impl Sums {

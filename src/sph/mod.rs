@@ -11,6 +11,7 @@ pub mod damping;
 pub mod eos;
 pub mod interaction;
 pub mod kernel;
+mod kgc_batch;
 mod kgc_pass;
 mod pair_batch;
 pub mod particles;
@@ -62,6 +63,12 @@ pub trait Stepper: Send {
     /// The forces at the current state computed with the pair loop in form `path`, without
     /// advancing (tests that compare the forms; None for solvers without the choice).
     fn forces_on(&mut self, _path: interaction::PairPath) -> Option<&interaction::Forces> {
+        None
+    }
+    /// [`Stepper::forces_on`] as [`Stepper::advance`] evaluates them: with KGC, the pairs
+    /// use the coefficients carried from the last evaluation (docs/kgc.md §8.3) instead of
+    /// those of this state.
+    fn forces_carried_on(&mut self, _path: interaction::PairPath) -> Option<&interaction::Forces> {
         None
     }
 }
@@ -116,6 +123,13 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SH: bool, C: Correction> Stepper
         let keep = self.pair_path();
         self.set_pair_path(path);
         self.forces_now();
+        self.set_pair_path(keep);
+        Some(self.forces_ref())
+    }
+    fn forces_carried_on(&mut self, path: interaction::PairPath) -> Option<&interaction::Forces> {
+        let keep = self.pair_path();
+        self.set_pair_path(path);
+        self.forces_carried();
         self.set_pair_path(keep);
         Some(self.forces_ref())
     }

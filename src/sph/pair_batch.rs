@@ -16,26 +16,23 @@
 //! depends only on the particle's neighbour list, not on the thread count. Without FMA
 //! contraction (Rust never contracts a·b + c), the SSE2 and AVX2 builds give identical bits.
 //!
-//! Not batched (the scalar path stays): laminar+SPS, shifting, Fourtakas DDT with `powf`
-//! (when the series bound of [`super::physics::series_ok`] fails) and KGC (src/sph/kgc_pass.rs);
-//! see [`supported`].
+//! Not batched (the scalar path stays): laminar+SPS, shifting and Fourtakas DDT with `powf`
+//! (when the series bound of [`super::physics::series_ok`] fails); see [`supported`]. The
+//! corrected solver's particles (KGC) use the same chunks, lane geometry and dispatch
+//! ([`LaneBody`], [`run_on`]) in src/sph/kgc_batch.rs.
 use super::interaction::{Acc, Ctx, FocalI, NbData, Row, Soa, filter};
 use super::kernel::Kernel;
 use super::physics::{Ddt, Pair, PairConsts, Viscosity, keep_if};
-use crate::kgc::correction::Correction;
+use crate::kgc::gradient::Coeffs32;
 
 /// Lanes per chunk: one AVX2 register of f32 (two SSE2 registers).
 pub(super) const L: usize = 8;
 
-/// Whether the combination of options has a batched form (a compile-time constant).
-pub(super) const fn supported<
-    V: Viscosity,
-    D: Ddt,
-    const SHIFT: bool,
-    const SERIES: bool,
-    C: Correction,
->() -> bool {
-    !V::SPS && !SHIFT && !C::ENABLED && (SERIES || !D::POWF)
+/// Whether the combination of options has a batched form (a compile-time constant), for the
+/// uncorrected loop here and the corrected one of src/sph/kgc_batch.rs alike.
+pub(super) const fn supported<V: Viscosity, D: Ddt, const SHIFT: bool, const SERIES: bool>() -> bool
+{
+    !V::SPS && !SHIFT && (SERIES || !D::POWF)
 }
 
 /// L pairs of one particle: r_ij (f32, from the f64 positions and the row's image shift, as
@@ -43,12 +40,12 @@ pub(super) const fn supported<
 #[derive(Clone, Copy)]
 #[repr(C, align(32))]
 pub(super) struct Chunk {
-    dx: [[f32; L]; 3],
-    vel: [[f32; L]; 3],
-    rhop: [f32; L],
-    inv_rho: [f32; L],
-    p_rho: [f32; L],
-    tensile: [f32; L],
+    pub(super) dx: [[f32; L]; 3],
+    pub(super) vel: [[f32; L]; 3],
+    pub(super) rhop: [f32; L],
+    pub(super) inv_rho: [f32; L],
+    pub(super) p_rho: [f32; L],
+    pub(super) tensile: [f32; L],
 }
 
 /// A padding lane: r far beyond 2h (masked out), every other value finite so that the
@@ -78,10 +75,36 @@ impl Chunk {
     }
 }
 
+/// The blended KGC coefficients ñ_j, ã_j of the L neighbours of a [`Chunk`] (docs/kgc.md §8:
+/// the p_j part of the conservative pressure term reads them; src/sph/kgc_batch.rs).
+#[derive(Clone, Copy)]
+#[repr(C, align(32))]
+pub(super) struct KChunk {
+    pub(super) n: [[f32; L]; 3],
+    pub(super) a: [[f32; L]; 3],
+}
+
+impl KChunk {
+    /// The uncorrected gradient in every lane: the padding (its pair terms are masked anyway).
+    pub(super) const IDENTITY: KChunk = KChunk {
+        n: [[1.0; L]; 3],
+        a: [[0.0; L]; 3],
+    };
+
+    #[inline(always)]
+    fn set(&mut self, t: usize, k: &Coeffs32) {
+        for d in 0..3 {
+            self.n[d][t] = k.n[d];
+            self.a[d][t] = k.a[d];
+        }
+    }
+}
+
 /// The lane buffer of one worker (kept between particles to reuse the memory).
 #[derive(Default)]
 pub(super) struct Lanes {
     chunks: Vec<Chunk>,
+    kchunks: Vec<KChunk>,
     n: usize,
 }
 
@@ -101,6 +124,46 @@ impl Lanes {
         thr: f32,
         buf: &mut Vec<u32>,
     ) -> &[Chunk] {
+        self.fill::<false>(pf, pos, nb, &[], pi, pfi, rows, thr, buf);
+        &self.chunks[..self.n.div_ceil(L)]
+    }
+
+    /// [`Lanes::gather`] with the neighbours' KGC coefficients `kgc` (one per particle) in
+    /// lanes of the same order.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(super) fn gather_with_coeffs(
+        &mut self,
+        pf: &Soa,
+        pos: &[[f64; 3]],
+        nb: &[NbData],
+        kgc: &[Coeffs32],
+        pi: [f64; 3],
+        pfi: [f32; 3],
+        rows: &[Row],
+        thr: f32,
+        buf: &mut Vec<u32>,
+    ) -> (&[Chunk], &[KChunk]) {
+        self.fill::<true>(pf, pos, nb, kgc, pi, pfi, rows, thr, buf);
+        let nc = self.n.div_ceil(L);
+        (&self.chunks[..nc], &self.kchunks[..nc])
+    }
+
+    /// The gather of [`Lanes::gather`]; `WITH_K` also fills the coefficient lanes from `kgc`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn fill<const WITH_K: bool>(
+        &mut self,
+        pf: &Soa,
+        pos: &[[f64; 3]],
+        nb: &[NbData],
+        kgc: &[Coeffs32],
+        pi: [f64; 3],
+        pfi: [f32; 3],
+        rows: &[Row],
+        thr: f32,
+        buf: &mut Vec<u32>,
+    ) {
         self.n = 0;
         for row in rows {
             let q = [
@@ -113,6 +176,9 @@ impl Lanes {
             if self.chunks.len() < need {
                 self.chunks.resize(need, Chunk::PAD);
             }
+            if WITH_K && self.kchunks.len() < need {
+                self.kchunks.resize(need, KChunk::IDENTITY);
+            }
             let sh = row.sh;
             for &j in &buf[..m] {
                 let j = j as usize;
@@ -124,6 +190,9 @@ impl Lanes {
                     (pi[2] - (pj[2] + sh[2])) as f32,
                 ];
                 self.chunks[self.n / L].set(self.n % L, dx, &nb[j]);
+                if WITH_K {
+                    self.kchunks[self.n / L].set(self.n % L, &kgc[j]);
+                }
                 self.n += 1;
             }
         }
@@ -141,16 +210,20 @@ impl Lanes {
                 last.p_rho[t] = 0.0;
                 last.tensile[t] = 0.0;
             }
+            if WITH_K {
+                let last = &mut self.kchunks[nc - 1];
+                for t in self.n % L..L {
+                    last.set(t, &Coeffs32::IDENTITY);
+                }
+            }
         }
-        &self.chunks[..nc]
     }
 }
 
-/// Kernel values of one lane at r² = `r2` (already inside the support), as `pair_geo`
-/// computes them: (fac_ij, tensile factor, 1/(r² + η²)) (spec §3, §6.1).
+/// Kernel values of one lane at r = `r`, r² = `r2` (already inside the support), as
+/// `pair_geo` computes them: (fac_ij, tensile factor, 1/(r² + η²)) (spec §3, §6.1).
 #[inline(always)]
-fn lane_kernel<K: Kernel>(k: &K, r2: f32, eta2: f32) -> (f32, f32, f32) {
-    let r = r2.sqrt();
+fn lane_kernel<K: Kernel>(k: &K, r: f32, r2: f32, eta2: f32) -> (f32, f32, f32) {
     let r2eta = r2 + eta2;
     let (inv_r, inv_r2eta) = if K::USES_INV_R {
         let inv = 1.0 / (r * r2eta);
@@ -168,37 +241,47 @@ fn lane_kernel<K: Kernel>(k: &K, r2: f32, eta2: f32) -> (f32, f32, f32) {
 
 /// The geometry of lane t of a chunk: the in-support mask, r_ij, and the kernel values with
 /// fac = 0 on masked lanes (every term but the dt term is proportional to fac). A masked
-/// lane's kernel is evaluated at r = h so that its values stay finite.
+/// lane's kernel is evaluated at r = h so that its values stay finite. `WITH_W` also
+/// evaluates W_ij (0 on masked lanes), as `pair_geo` does.
 #[inline(always)]
-fn lane_geo<K: Kernel>(k: &K, ch: &Chunk, t: usize, fourh2: f32, eta2: f32) -> LaneGeo {
+pub(super) fn lane_geo<K: Kernel, const WITH_W: bool>(
+    k: &K,
+    ch: &Chunk,
+    t: usize,
+    fourh2: f32,
+    eta2: f32,
+) -> LaneGeo {
     let dx = [ch.dx[0][t], ch.dx[1][t], ch.dx[2][t]];
     let r2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
     // The scalar path's `r2 > fourh2 || r2 < 1e-18` rejection.
     let ok = !(r2 > fourh2 || r2 < 1e-18);
     let r2k = if ok { r2 } else { 0.25 * fourh2 };
-    let (fac, tens, inv_r2eta) = lane_kernel(k, r2k, eta2);
+    let r = r2k.sqrt();
+    let (fac, tens, inv_r2eta) = lane_kernel(k, r, r2k, eta2);
     LaneGeo {
         ok,
         dx,
         r2: r2k,
         fac: keep_if(ok, fac),
+        w: if WITH_W { keep_if(ok, k.w_sel(r)) } else { 0.0 },
         tens,
         inv_r2eta,
     }
 }
 
-struct LaneGeo {
-    ok: bool,
-    dx: [f32; 3],
+pub(super) struct LaneGeo {
+    pub(super) ok: bool,
+    pub(super) dx: [f32; 3],
     r2: f32,
-    fac: f32,
-    tens: f32,
+    pub(super) fac: f32,
+    pub(super) w: f32,
+    pub(super) tens: f32,
     inv_r2eta: f32,
 }
 
 /// The [`Pair`] of lane t (as `pair_from`).
 #[inline(always)]
-fn lane_pair(g: &LaneGeo, di: &NbData, ch: &Chunk, t: usize, mass_j: f32) -> Pair {
+pub(super) fn lane_pair(g: &LaneGeo, di: &NbData, ch: &Chunk, t: usize, mass_j: f32) -> Pair {
     let (dx, fac) = (g.dx, g.fac);
     let vi = di.vel;
     let dv = [
@@ -222,12 +305,12 @@ fn lane_pair(g: &LaneGeo, di: &NbData, ch: &Chunk, t: usize, mass_j: f32) -> Pai
 
 /// Σ of the lanes in a fixed tree.
 #[inline(always)]
-fn hsum(v: [f32; L]) -> f32 {
+pub(super) fn hsum(v: [f32; L]) -> f32 {
     ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7]))
 }
 
 #[inline(always)]
-fn hmax(v: [f32; L]) -> f32 {
+pub(super) fn hmax(v: [f32; L]) -> f32 {
     v.iter().fold(0.0f32, |m, &x| m.max(x))
 }
 
@@ -253,7 +336,7 @@ fn fluid_lanes<K: Kernel, V: Viscosity, D: Ddt, const BOUND: bool, const SERIES:
     let mut any = [false; L];
     for ch in chunks {
         for t in 0..L {
-            let g = lane_geo(&cx.k, ch, t, fourh2, eta2);
+            let g = lane_geo::<K, false>(&cx.k, ch, t, fourh2, eta2);
             let p = lane_pair(&g, di, ch, t, mass_j);
             let va = cx.visc.ace(c, visco, &p);
             // (p_i + p_j)/(ρ_i ρ_j) without a division, plus the tensile term.
@@ -306,7 +389,7 @@ fn bound_lanes<K: Kernel>(
     let mut vd = [0.0f32; L];
     for ch in chunks {
         for t in 0..L {
-            let g = lane_geo(k, ch, t, fourh2, c.eta2);
+            let g = lane_geo::<K, false>(k, ch, t, fourh2, c.eta2);
             let p = lane_pair(&g, di, ch, t, massfluid);
             let vdt = keep_if(g.ok, p.visc_dt());
             vd[t] = vd[t].max(vdt);
@@ -316,10 +399,80 @@ fn bound_lanes<K: Kernel>(
     (hsum(ar), hmax(vd))
 }
 
-/// [`fluid_lanes`] in the form `AVX2` (the `avx2,fma` build, set only where the CPU has
-/// them) or the baseline build. Both are separate, not inlined functions: in the small
-/// function the lane loop vectorises, inlined into the whole particle loop it did not
-/// (the optimiser's cost model then kept it scalar on SSE2).
+/// A lane loop over the chunks of one fluid particle (`fi`) and one kind of neighbour, adding
+/// to the particle's sums `a` and returning `Out`: the uncorrected [`Fluid`] here, the
+/// corrected one in src/sph/kgc_batch.rs. [`run_on`] compiles it in the form the pass chose;
+/// `run` is `#[inline(always)]` so that it is compiled inside each form.
+pub(super) trait LaneBody<K, V, D> {
+    type Out;
+    fn run(
+        cx: &Ctx<K, V, D>,
+        fi: &FocalI,
+        chunks: &[Chunk],
+        kc: &[KChunk],
+        a: &mut Acc,
+    ) -> Self::Out;
+}
+
+/// Runs `B` in the form `AVX2` (the `avx2,fma` build, set only where the CPU has them) or the
+/// baseline build. Both are separate, not inlined functions: in the small function the lane
+/// loop vectorises, inlined into the whole particle loop it did not (the optimiser's cost
+/// model then kept it scalar on SSE2). The references stay function arguments: passed inside
+/// a struct (measured), the lane loops were not vectorised at all.
+#[inline(always)]
+pub(super) fn run_on<B: LaneBody<K, V, D>, K, V, D, const AVX2: bool>(
+    cx: &Ctx<K, V, D>,
+    fi: &FocalI,
+    chunks: &[Chunk],
+    kc: &[KChunk],
+    a: &mut Acc,
+) -> B::Out {
+    #[cfg(target_arch = "x86_64")]
+    if AVX2 {
+        // SAFETY: AVX2 is set only where `compute_on` detected avx2 and fma on this CPU.
+        return unsafe { run_avx2::<B, K, V, D>(cx, fi, chunks, kc, a) };
+    }
+    run_base::<B, K, V, D>(cx, fi, chunks, kc, a)
+}
+
+#[inline(never)]
+fn run_base<B: LaneBody<K, V, D>, K, V, D>(
+    cx: &Ctx<K, V, D>,
+    fi: &FocalI,
+    chunks: &[Chunk],
+    kc: &[KChunk],
+    a: &mut Acc,
+) -> B::Out {
+    B::run(cx, fi, chunks, kc, a)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline(never)]
+fn run_avx2<B: LaneBody<K, V, D>, K, V, D>(
+    cx: &Ctx<K, V, D>,
+    fi: &FocalI,
+    chunks: &[Chunk],
+    kc: &[KChunk],
+    a: &mut Acc,
+) -> B::Out {
+    B::run(cx, fi, chunks, kc, a)
+}
+
+/// [`fluid_lanes`] as a [`LaneBody`].
+pub(super) struct Fluid<const BOUND: bool, const SERIES: bool>;
+
+impl<K: Kernel, V: Viscosity, D: Ddt, const BOUND: bool, const SERIES: bool> LaneBody<K, V, D>
+    for Fluid<BOUND, SERIES>
+{
+    type Out = ();
+    #[inline(always)]
+    fn run(cx: &Ctx<K, V, D>, fi: &FocalI, chunks: &[Chunk], _: &[KChunk], a: &mut Acc) {
+        fluid_lanes::<K, V, D, BOUND, SERIES>(cx, fi, chunks, a)
+    }
+}
+
+/// [`fluid_lanes`] in the form `AVX2` (see [`run_on`]).
 #[inline(always)]
 pub(super) fn fluid_lanes_on<
     K: Kernel,
@@ -334,34 +487,7 @@ pub(super) fn fluid_lanes_on<
     chunks: &[Chunk],
     a: &mut Acc,
 ) {
-    #[cfg(target_arch = "x86_64")]
-    if AVX2 {
-        // SAFETY: AVX2 is set only where `compute_on` detected avx2 and fma on this CPU.
-        return unsafe { fluid_lanes_avx2::<K, V, D, BOUND, SERIES>(cx, fi, chunks, a) };
-    }
-    fluid_lanes_base::<K, V, D, BOUND, SERIES>(cx, fi, chunks, a)
-}
-
-#[inline(never)]
-fn fluid_lanes_base<K: Kernel, V: Viscosity, D: Ddt, const BOUND: bool, const SERIES: bool>(
-    cx: &Ctx<K, V, D>,
-    fi: &FocalI,
-    chunks: &[Chunk],
-    a: &mut Acc,
-) {
-    fluid_lanes::<K, V, D, BOUND, SERIES>(cx, fi, chunks, a)
-}
-
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-#[inline(never)]
-fn fluid_lanes_avx2<K: Kernel, V: Viscosity, D: Ddt, const BOUND: bool, const SERIES: bool>(
-    cx: &Ctx<K, V, D>,
-    fi: &FocalI,
-    chunks: &[Chunk],
-    a: &mut Acc,
-) {
-    fluid_lanes::<K, V, D, BOUND, SERIES>(cx, fi, chunks, a)
+    run_on::<Fluid<BOUND, SERIES>, K, V, D, AVX2>(cx, fi, chunks, &[], a)
 }
 
 /// [`bound_lanes`] in the form `AVX2` (see [`fluid_lanes_on`]).

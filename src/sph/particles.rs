@@ -39,11 +39,6 @@ impl Particles {
     /// Reorders every array by `perm` (new position i takes old particle perm[i]), within
     /// `[first, first + perm.len())`.
     pub fn permute(&mut self, first: usize, perm: &[u32], scratch: &mut Scratch) {
-        fn apply<T: Copy>(v: &mut [T], first: usize, perm: &[u32], tmp: &mut Vec<T>) {
-            tmp.clear();
-            tmp.extend(perm.iter().map(|&p| v[first + p as usize]));
-            v[first..first + perm.len()].copy_from_slice(tmp);
-        }
         apply(&mut self.idp, first, perm, &mut scratch.u32s);
         apply(&mut self.kind, first, perm, &mut scratch.u8s);
         apply(&mut self.pos, first, perm, &mut scratch.f64x3);
@@ -59,30 +54,42 @@ impl Particles {
 
     /// Removes the particles whose `keep` flag is false (order of the others is kept).
     pub fn retain(&mut self, keep: &[bool]) {
-        fn f<T: Copy>(v: &mut Vec<T>, keep: &[bool]) {
-            let mut w = 0;
-            for r in 0..v.len() {
-                if keep[r] {
-                    v[w] = v[r];
-                    w += 1;
-                }
-            }
-            v.truncate(w);
-        }
         let removed_bound = keep[..self.npb].iter().filter(|k| !**k).count();
-        f(&mut self.idp, keep);
-        f(&mut self.kind, keep);
-        f(&mut self.pos, keep);
-        f(&mut self.pos_m1, keep);
-        f(&mut self.vel, keep);
-        f(&mut self.vel_m1, keep);
-        f(&mut self.rhop, keep);
-        f(&mut self.rhop_m1, keep);
+        retain(&mut self.idp, keep);
+        retain(&mut self.kind, keep);
+        retain(&mut self.pos, keep);
+        retain(&mut self.pos_m1, keep);
+        retain(&mut self.vel, keep);
+        retain(&mut self.vel_m1, keep);
+        retain(&mut self.rhop, keep);
+        retain(&mut self.rhop_m1, keep);
         if !self.tau.is_empty() {
-            f(&mut self.tau, keep);
+            retain(&mut self.tau, keep);
         }
         self.npb -= removed_bound;
     }
+}
+
+/// Reorders `v[first..first + perm.len()]` by `perm` (new position i takes old element
+/// `first + perm[i]`), through the buffer `tmp`: the permutation of [`Particles::permute`],
+/// also for per-particle state kept outside the store.
+pub fn apply<T: Copy>(v: &mut [T], first: usize, perm: &[u32], tmp: &mut Vec<T>) {
+    tmp.clear();
+    tmp.extend(perm.iter().map(|&p| v[first + p as usize]));
+    v[first..first + perm.len()].copy_from_slice(tmp);
+}
+
+/// Keeps the elements of `v` whose `keep` flag is true, in order: the removal of
+/// [`Particles::retain`], also for per-particle state kept outside the store.
+pub fn retain<T: Copy>(v: &mut Vec<T>, keep: &[bool]) {
+    let mut w = 0;
+    for r in 0..v.len() {
+        if keep[r] {
+            v[w] = v[r];
+            w += 1;
+        }
+    }
+    v.truncate(w);
 }
 
 /// Reusable buffers for [`Particles::permute`].

@@ -126,6 +126,11 @@ pub struct Sim<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction
     p_rho: Vec<f32>,
     tensile: Vec<f32>,
     forces: Forces,
+    /// KGC: the blended coefficients of every particle from the last force evaluation, used
+    /// by the next one (docs/kgc.md §8.3; empty without KGC, and when the next evaluation
+    /// must compute them by its pre-pass).
+    kgc_lag: Vec<crate::kgc::gradient::Coeffs32>,
+    kgc_tmp: Vec<crate::kgc::gradient::Coeffs32>,
     /// The form of the pair loop: [`PairPath::Auto`], or what the environment variable
     /// `SURGE_PAIR_PATH` (`scalar` or `batch-baseline`, for tests and benchmarks only) or
     /// [`Sim::set_pair_path`] asks for.
@@ -247,6 +252,8 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
             p_rho: Vec::new(),
             tensile: Vec::new(),
             forces: Forces::default(),
+            kgc_lag: Vec::new(),
+            kgc_tmp: Vec::new(),
             pair_path: pair_path_from_env(),
             motive: vec![0; n],
             keys: Vec::new(),
@@ -315,6 +322,11 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
             let keep = self
                 .excluded
                 .take_marked(&self.p, &self.motive, &mut self.nout_total);
+            if self.kgc_lag.len() == self.p.len() {
+                super::particles::retain(&mut self.kgc_lag, &keep);
+            } else {
+                self.kgc_lag.clear();
+            }
             self.p.retain(&keep);
             self.motive.clear();
             self.motive.resize(self.p.len(), 0);
@@ -333,6 +345,9 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
             let r = CellRanges::build(&self.keys, ncells, first, &mut self.perm);
             let perm = std::mem::take(&mut self.perm);
             self.p.permute(first, &perm, &mut self.scratch);
+            if C::ENABLED && fluid && self.kgc_lag.len() == np {
+                super::particles::apply(&mut self.kgc_lag, first, &perm, &mut self.kgc_tmp);
+            }
             self.perm = perm;
             if fluid {
                 self.fluid_cells = r;
@@ -383,6 +398,10 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
             self.pair_path,
         );
         self.forces = forces;
+        if C::ENABLED {
+            // The coefficients of this evaluation's state, for the next one (docs/kgc.md §8.3).
+            std::mem::swap(&mut self.kgc_lag, &mut self.forces.kgc_next);
+        }
         if V::SPS {
             // τ̂ of this evaluation is used by the next one (§6.2).
             let npb = self.p.npb;
@@ -407,6 +426,15 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
 
     /// Evaluates the forces at the current state without advancing (operator tests, tools).
     pub fn forces_now(&mut self) -> &Forces {
+        // With KGC, the coefficients of this state (the pre-pass), not the carried ones.
+        self.kgc_lag.clear();
+        self.compute_forces();
+        &self.forces
+    }
+
+    /// The forces at the current state as [`Sim::advance`] evaluates them: with KGC, with the
+    /// coefficients carried from the last evaluation (docs/kgc.md §8.3).
+    pub fn forces_carried(&mut self) -> &Forces {
         self.compute_forces();
         &self.forces
     }
@@ -432,6 +460,7 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
             c: self.consts,
             two_d: self.phys.two_d,
             shift_mode: self.cfg.shifting,
+            kgc: &self.kgc_lag,
         }
     }
 

@@ -1,0 +1,338 @@
+//! The batched form of the corrected solver's fluid particles (docs/kgc.md §8, §8.3, §10): the
+//! same equations as the scalar src/sph/kgc_pass.rs, evaluated on the lanes of
+//! src/sph/pair_batch.rs ([`Chunk`] gather, [`lane_geo`]/[`lane_pair`], [`run_on`] for the
+//! baseline and AVX2 builds), in the same two passes:
+//!
+//! 1. [`coefficients`]: the moment sums of every fluid particle in lanes ([`Moments`]), then
+//!    its blended coefficients ñ_i, ã_i by [`kgc_pass::finish`] (f64, once per particle);
+//! 2. [`corrected_particle`]: the pair terms. The blended gradient Gᵠ_ij = ñ_i∘∇_i W_ij +
+//!    ã_i W_ij is linear in the focal particle's coefficients, so the sums that use it split
+//!    into uncorrected sums times ñ_i and ã_i, applied once per particle:
+//!
+//! ```text
+//! Σ_j c_j Gᵠᵅ_ij = ñᵅ_i Σ_j c_j ∇ᵅ_i W_ij + ãᵅ_i Σ_j c_j W_ij
+//! ```
+//!
+//!    with c_j = m_j/ρ_j for the p_i part of the conservative pressure term
+//!    −(p_i/ρ_i) Σ_j (m_j/ρ_j) Gᵠ_ij, and c_jᵅ = m_j (ρ_i/ρ_j) v_ijᵅ for the continuity term.
+//!    The p_j part −Σ_j m_j p_j/(ρ_i ρ_j) (ñ_j∘∇_i W_ij − ã_j W_ij) carries the neighbour's
+//!    coefficients, gathered into lanes next to the chunk ([`KChunk`]; boundary neighbours
+//!    have ñ = 1, ã = 0 and need none). The uncorrected terms (viscosity, the cubic kernel's
+//!    tensile term, density diffusion, the dt term) are summed as in the uncorrected lanes.
+//!
+//! Each pair's contributions are bitwise those of the scalar path (same kernel values,
+//! [`super::kernel::Kernel::w_sel`], same operations) except for the order of the additions
+//! (lanes, and the factoring above), i.e. they differ by rounding: the test is
+//! tests/sph_pair_batch.rs. `SURGE_PAIR_PATH=scalar` selects the scalar corrected path.
+use super::interaction::{Acc, Ctx, FocalI, Worker};
+use super::kernel::Kernel;
+use super::kgc_pass::{self, Sums};
+use super::pair_batch::{Chunk, KChunk, L, LaneBody, hmax, hsum, lane_geo, lane_pair, run_on};
+use super::physics::{Ddt, Viscosity};
+use crate::kgc::correction::Correction;
+use crate::kgc::gradient::Coeffs32;
+use crate::kgc::pressure::pressure_pair;
+use rayon::prelude::*;
+use std::marker::PhantomData;
+
+/// The batched [`kgc_pass::coefficients`]: `out` gets the blended coefficients of every fluid
+/// particle and [`Coeffs32::IDENTITY`] for the boundary particles.
+pub(super) fn coefficients<K: Kernel, V: Viscosity, D: Ddt, C: Correction, const AVX2: bool>(
+    cx: &Ctx<K, V, D>,
+    out: &mut Vec<Coeffs32>,
+) {
+    let inp = cx.inp;
+    let npb = inp.npb;
+    out.clear();
+    out.resize(inp.pos.len(), Coeffs32::IDENTITY);
+    out[npb..]
+        .par_iter_mut()
+        .enumerate()
+        .with_min_len(256)
+        .for_each_init(Worker::new, |w, (ii, k)| {
+            let i = ii + npb;
+            w.set_cell(inp, inp.grid.coords(inp.pos[i]), true);
+            let (sf, sb) = if inp.two_d {
+                moment_sums::<K, V, D, C, AVX2, true>(cx, w, i)
+            } else {
+                moment_sums::<K, V, D, C, AVX2, false>(cx, w, i)
+            };
+            *k = kgc_pass::finish::<C>(inp, cx.nb, i, &sf, &sb, cx.w0);
+        });
+}
+
+/// The moment sums of fluid particle `i` (its cell set in `w`) over its fluid and its
+/// boundary neighbours.
+#[inline(always)]
+fn moment_sums<
+    K: Kernel,
+    V: Viscosity,
+    D: Ddt,
+    C: Correction,
+    const AVX2: bool,
+    const TWO_D: bool,
+>(
+    cx: &Ctx<K, V, D>,
+    w: &mut Worker,
+    i: usize,
+) -> (Sums, Sums) {
+    let inp = cx.inp;
+    let Worker {
+        fluid,
+        bound,
+        buf,
+        lanes,
+        ..
+    } = w;
+    let (pi, pfi) = (inp.pos[i], [cx.pf.x[i], cx.pf.y[i], cx.pf.z[i]]);
+    // The focal data are not read by the moments (only the lane geometry and ρ_j are).
+    let fi = FocalI::new::<K, V, D, false>(cx, i);
+    let mut a = Acc::zero();
+    let ch = lanes.gather(cx.pf, inp.pos, cx.nb, pi, pfi, fluid, cx.thr, buf);
+    let sf = run_on::<Moments<C, TWO_D>, K, V, D, AVX2>(cx, &fi, ch, &[], &mut a);
+    let ch = lanes.gather(cx.pf, inp.pos, cx.nb, pi, pfi, bound, cx.thr, buf);
+    let sb = run_on::<Moments<C, TWO_D>, K, V, D, AVX2>(cx, &fi, ch, &[], &mut a);
+    (sf, sb)
+}
+
+/// All sums of fluid particle `i` (its cell set in `w`) with the corrected gradient, added to
+/// `a` (the batched [`kgc_pass::corrected_particle`]; the coefficients are in `cx.kgc`).
+#[inline(always)]
+pub(super) fn corrected_particle<
+    K: Kernel,
+    V: Viscosity,
+    D: Ddt,
+    const SERIES: bool,
+    C: Correction,
+    const AVX2: bool,
+>(
+    cx: &Ctx<K, V, D>,
+    w: &mut Worker,
+    i: usize,
+    a: &mut Acc,
+) -> Coeffs32 {
+    let (f, b) = if cx.inp.two_d {
+        kinds::<K, V, D, SERIES, C, AVX2, true>(cx, w, i, a)
+    } else {
+        kinds::<K, V, D, SERIES, C, AVX2, false>(cx, w, i, a)
+    };
+    let inp = cx.inp;
+    kgc_pass::finish::<C>(inp, cx.nb, i, &f, &b, cx.w0)
+}
+
+/// The lane sums of particle `i` over its fluid and its boundary neighbours (each gathered
+/// into the worker's lanes and summed before the next gather).
+#[inline(always)]
+fn kinds<
+    K: Kernel,
+    V: Viscosity,
+    D: Ddt,
+    const SERIES: bool,
+    C: Correction,
+    const AVX2: bool,
+    const TWO_D: bool,
+>(
+    cx: &Ctx<K, V, D>,
+    w: &mut Worker,
+    i: usize,
+    a: &mut Acc,
+) -> (Sums, Sums) {
+    let inp = cx.inp;
+    let Worker {
+        fluid,
+        bound,
+        buf,
+        lanes,
+        ..
+    } = w;
+    let (pi, pfi) = (inp.pos[i], [cx.pf.x[i], cx.pf.y[i], cx.pf.z[i]]);
+    let mut fi = FocalI::new::<K, V, D, false>(cx, i);
+    fi.kgc = cx.kgc[i];
+    let (ch, kc) =
+        lanes.gather_with_coeffs(cx.pf, inp.pos, cx.nb, cx.kgc, pi, pfi, fluid, cx.thr, buf);
+    let f = run_on::<Corrected<C, false, SERIES, TWO_D>, K, V, D, AVX2>(cx, &fi, ch, kc, a);
+    let mut fi = FocalI::new::<K, V, D, true>(cx, i);
+    fi.kgc = cx.kgc[i];
+    let ch = lanes.gather(cx.pf, inp.pos, cx.nb, pi, pfi, bound, cx.thr, buf);
+    let b = run_on::<Corrected<C, true, SERIES, TWO_D>, K, V, D, AVX2>(cx, &fi, ch, &[], a);
+    (f, b)
+}
+
+/// The moment sums of [`Sums`], one value per lane.
+#[derive(Default)]
+struct SumLanes {
+    gamma: [f32; L],
+    g1: [[f32; L]; 3],
+    zeta: [[f32; L]; 3],
+    beta: [[f32; L]; 3],
+    d1: [[f32; L]; 3],
+    psi: [[f32; L]; 3],
+}
+
+impl SumLanes {
+    /// [`Sums`]' `add` on lane t: `vw` = W_ij/ρ_j, `vg` = ∇_i W_ij/ρ_j, `dx` = x_i − x_j.
+    #[inline(always)]
+    fn add<C: Correction, const TWO_D: bool>(
+        &mut self,
+        t: usize,
+        vw: f32,
+        vg: [f32; 3],
+        dx: [f32; 3],
+    ) {
+        self.gamma[t] += vw;
+        for a in [0, 1, 2] {
+            if TWO_D && a == 1 {
+                continue;
+            }
+            let (d, g) = (dx[a], vg[a]);
+            self.g1[a][t] -= vw * d;
+            self.beta[a][t] += g;
+            self.d1[a][t] -= g * d;
+            if C::SECOND {
+                let d2 = d * d;
+                self.zeta[a][t] += vw * d2;
+                self.psi[a][t] += g * d2;
+            }
+        }
+    }
+
+    /// The sums over the lanes (in the fixed tree of [`hsum`]).
+    #[inline(always)]
+    fn reduce(&self) -> Sums {
+        let h3 = |v: &[[f32; L]; 3]| [hsum(v[0]), hsum(v[1]), hsum(v[2])];
+        Sums {
+            gamma: hsum(self.gamma),
+            g1: h3(&self.g1),
+            zeta: h3(&self.zeta),
+            beta: h3(&self.beta),
+            d1: h3(&self.d1),
+            psi: h3(&self.psi),
+        }
+    }
+}
+
+/// The moment sums over `chunks` (one kind of neighbour), as `kgc_pass`'s `sums`.
+struct Moments<C, const TWO_D: bool>(PhantomData<C>);
+
+impl<K: Kernel, V: Viscosity, D: Ddt, C: Correction, const TWO_D: bool> LaneBody<K, V, D>
+    for Moments<C, TWO_D>
+{
+    type Out = Sums;
+
+    #[inline(always)]
+    fn run(cx: &Ctx<K, V, D>, _: &FocalI, chunks: &[Chunk], _: &[KChunk], _: &mut Acc) -> Sums {
+        let (fourh2, eta2) = (cx.fourh2, cx.inp.c.eta2);
+        let mut s = SumLanes::default();
+        for ch in chunks {
+            for t in 0..L {
+                let g = lane_geo::<K, true>(&cx.k, ch, t, fourh2, eta2);
+                // W/ρ_j and ∇_i W/ρ_j = fac·dx/ρ_j.
+                let inv_rho = ch.inv_rho[t];
+                let vf = g.fac * inv_rho;
+                let vg = [vf * g.dx[0], vf * g.dx[1], vf * g.dx[2]];
+                s.add::<C, TWO_D>(t, g.w * inv_rho, vg, g.dx);
+            }
+        }
+        s.reduce()
+    }
+}
+
+/// The loop of fluid particle `fi` over `chunks` (fluid neighbours with their coefficients
+/// `kc`, or boundary neighbours with `BOUND`): returns the [`Part`] and adds the uncorrected
+/// terms to `a`.
+struct Corrected<C, const BOUND: bool, const SERIES: bool, const TWO_D: bool>(PhantomData<C>);
+
+impl<
+    K: Kernel,
+    V: Viscosity,
+    D: Ddt,
+    C: Correction,
+    const BOUND: bool,
+    const SERIES: bool,
+    const TWO_D: bool,
+> LaneBody<K, V, D> for Corrected<C, BOUND, SERIES, TWO_D>
+{
+    type Out = Sums;
+
+    #[inline(always)]
+    fn run(cx: &Ctx<K, V, D>, fi: &FocalI, chunks: &[Chunk], kc: &[KChunk], a: &mut Acc) -> Sums {
+        let c = &cx.inp.c;
+        let (fourh2, eta2) = (cx.fourh2, c.eta2);
+        let (di, mass_j, visco) = (&fi.di, fi.mass_j, fi.visco);
+        let mut s = SumLanes::default();
+        let mut acc = [[0.0f32; L]; 3];
+        let mut ar = [0.0f32; L];
+        let mut vd = [0.0f32; L];
+        let mut ddt = [0.0f32; L];
+        let mut any = [false; L];
+        let ki = &fi.kgc;
+        for (n, ch) in chunks.iter().enumerate() {
+            // The neighbours' coefficients (boundary neighbours: none, ñ = 1 and ã = 0).
+            let kc = if BOUND { &KChunk::IDENTITY } else { &kc[n] };
+            for t in 0..L {
+                let g = lane_geo::<K, true>(&cx.k, ch, t, fourh2, eta2);
+                let p = lane_pair(&g, di, ch, t, mass_j);
+                // The moments (as `kgc_pass::sums`): W/ρ_j and ∇_i W/ρ_j = fac·dx/ρ_j.
+                let inv_rho = ch.inv_rho[t];
+                let vf = g.fac * inv_rho;
+                let vg = [vf * g.dx[0], vf * g.dx[1], vf * g.dx[2]];
+                s.add::<C, TWO_D>(t, g.w * inv_rho, vg, g.dx);
+                // The corrected terms, as the scalar path's `pairs`.
+                let kj = Coeffs32 {
+                    n: [kc.n[0][t], kc.n[1][t], kc.n[2][t]],
+                    a: [kc.a[0][t], kc.a[1][t], kc.a[2][t]],
+                };
+                let prs = pressure_pair(
+                    di.p_rho * p.inv_rho_j,
+                    ch.p_rho[t] * di.inv_rho,
+                    ki,
+                    &kj,
+                    p.fr,
+                    g.w,
+                );
+                for k in 0..3 {
+                    acc[k][t] += -mass_j * prs[k];
+                }
+                ar[t] += p.continuity(ki.weight(p.fr, g.w));
+            }
+            // The uncorrected terms in a second loop over the same lanes (the geometry
+            // evaluated again): in one loop with all the sums above, the optimiser did not
+            // vectorise the lanes once density diffusion was among them (measured).
+            for t in 0..L {
+                let g = lane_geo::<K, false>(&cx.k, ch, t, fourh2, eta2);
+                let p = lane_pair(&g, di, ch, t, mass_j);
+                // Viscosity, and the cubic kernel's tensile term −m_j f⁴ (R_i + R_j) ∇_i W_ij.
+                let va = cx.visc.ace(c, visco, &p);
+                let tm = -mass_j * g.tens * (di.tensile + ch.tensile[t]);
+                for k in 0..3 {
+                    acc[k][t] += if K::TENSILE {
+                        va[k] + tm * p.fr[k]
+                    } else {
+                        va[k]
+                    };
+                }
+                vd[t] = vd[t].max(super::physics::keep_if(g.ok, p.visc_dt()));
+                if BOUND {
+                    any[t] |= g.ok;
+                } else if D::ENABLED {
+                    ddt[t] += if SERIES {
+                        cx.ddt.term_series(c, &p, p.dx[2])
+                    } else {
+                        cx.ddt.term(c, &p, p.dx[2])
+                    };
+                }
+            }
+        }
+        for (sum, lanes) in a.acc.iter_mut().zip(acc) {
+            *sum += hsum(lanes);
+        }
+        a.ar += hsum(ar);
+        a.vd = a.vd.max(hmax(vd));
+        if BOUND {
+            a.has_bound |= any.iter().any(|&b| b);
+        } else if D::ENABLED {
+            a.ddt_sum += hsum(ddt);
+        }
+        s.reduce()
+    }
+}
