@@ -11,7 +11,10 @@
 //!   (xml_cases/PoiseuilleHalf2D_Neumann_Def.xml) against the full channel's series.
 //!
 //! The runs that fail (KGC 2 in the cavity, the Neumann walls in the cavity)
-//! are `#[ignore]`d tests that state the measured failure (docs/kgc.md §11).
+//! are `#[ignore]`d tests that state the measured failure (docs/kgc.md §11). The talk's
+//! convergence study of the cavity at Re 400 (dp 0.01, 0.007, 0.005; hours) is the compat
+//! suite's on-request case `cavity400_talk` (`surge compat --full --only cavity400_talk`,
+//! compat/README.md), which reports its error against run time per option.
 //!
 //! Velocities are measured by a Shepard interpolation of all particles (fluid and wall: the wall
 //! rows carry the Dirichlet velocity, 0 or the lid's), time-averaged over the end of the run,
@@ -23,8 +26,8 @@ use std::process::Command;
 use surge::cli::run::check_supported;
 use surge::io::solver_case::{LoadedCase, load_case};
 use surge::sph::config::RunConfig;
+use surge::compat::measures::{CavityParticles, GhiaCavity};
 use surge::sph::kernel::{Kernel, Wendland};
-use surge::sph::particles::Particles;
 use surge::sph::sim::Physical;
 use surge::sph::{Stepper, build};
 
@@ -94,48 +97,10 @@ fn simulation(case: &Path, o: Options) -> (Box<dyn Stepper>, Physical) {
     (sim, phys)
 }
 
-/// Shepard interpolation Σ V_j v_j W / Σ V_j W of the (x, z) velocity at `q`, over every
-/// particle (wall particles with their own velocity: the no-slip value, or the lid's).
-fn velocity_at(p: &Particles, k: &Wendland, phys: &Physical, q: [f64; 2]) -> [f64; 2] {
-    let h2 = 2.0 * phys.h as f64;
-    let (mut s, mut u, mut w) = (0.0, 0.0, 0.0);
-    for i in 0..p.len() {
-        let d = [p.pos[i][0] - q[0], p.pos[i][2] - q[1]];
-        if d[0].abs() >= h2 || d[1].abs() >= h2 {
-            continue;
-        }
-        let r = (d[0] * d[0] + d[1] * d[1]).sqrt();
-        if r >= h2 {
-            continue;
-        }
-        let m = if i < p.npb {
-            phys.massbound
-        } else {
-            phys.massfluid
-        };
-        let vw = m as f64 / p.rhop[i] as f64 * k.w(r as f32) as f64;
-        s += vw;
-        u += vw * p.vel[i][0] as f64;
-        w += vw * p.vel[i][2] as f64;
-    }
-    [u / s, w / s]
-}
-
-/// A Ghia et al. (1982) table: (coordinate, value at Re 100, 400, 1000).
-fn ghia(file: &str) -> Vec<(f64, [f64; 3])> {
-    let text = std::fs::read_to_string(common::shared().join("validation").join(file)).unwrap();
-    text.lines()
-        .filter(|l| !l.starts_with('#') && !l.starts_with(['x', 'y']))
-        .map(|l| {
-            let v: Vec<f64> = l.split(',').map(|x| x.trim().parse().unwrap()).collect();
-            (v[0], [v[1], v[2], v[3]])
-        })
-        .collect()
-}
-
-/// Errors of one cavity run against Ghia et al.: (rms over both centrelines, max) of
-/// |u − u_Ghia|/U at the interior table points (the lid and wall points, where the value is
-/// imposed, are left out; so is the Re-400 v value at x = 0.9063, a known misprint).
+/// Errors of one cavity run against Ghia et al. (`compat::measures::GhiaCavity`: rms over both
+/// centrelines and max of |u − u_Ghia|/U at the interior table points; the lid and wall points,
+/// where the value is imposed, are left out, and so is the Re-400 v value at x = 0.9063, a known
+/// misprint).
 struct CavityError {
     rms: f64,
     max: f64,
@@ -147,15 +112,30 @@ struct CavityError {
     outside: usize,
 }
 
+/// The centreline profile of the present state (`GhiaCavity::points` order), measured by a
+/// Shepard interpolation over all particles, as the compat suite does from Part files.
+fn cavity_profile(g: &GhiaCavity, sim: &dyn Stepper, phys: &Physical) -> Vec<f64> {
+    let p = sim.particles();
+    let npb = p.npb;
+    g.profile(&CavityParticles {
+        pos: &p.pos,
+        vel: &p.vel,
+        rhop: &p.rhop,
+        is_bound: &|i| i < npb,
+        massbound: phys.massbound,
+        massfluid: phys.massfluid,
+        h: phys.h,
+    })
+}
+
+fn ghia(re: usize) -> GhiaCavity {
+    GhiaCavity::read(&common::shared().join("validation"), re as u32).unwrap()
+}
+
 /// Runs the cavity at Reynolds number `re` (100, 400 or 1000: ν = U L/Re) to `t_end` and
-/// compares the centreline profiles averaged over the last `t_avg` seconds.
+/// compares the centreline profiles averaged over the last `t_avg` seconds (10 samples).
 fn cavity(case: &Path, kgc: u8, re: usize, t_end: f64, t_avg: f64) -> CavityError {
-    let col = match re {
-        100 => 0,
-        400 => 1,
-        1000 => 2,
-        _ => panic!("no Ghia table for Re {re}"),
-    };
+    let g = ghia(re);
     let (mut sim, phys) = simulation(
         case,
         Options {
@@ -163,18 +143,7 @@ fn cavity(case: &Path, kgc: u8, re: usize, t_end: f64, t_avg: f64) -> CavityErro
             visco: Some(1.0 / re as f32),
         },
     );
-    let k = Wendland::new(phys.h, phys.two_d);
-    let tu = ghia("ghia1982_table1_u_vertical_centreline.csv");
-    let tv = ghia("ghia1982_table2_v_horizontal_centreline.csv");
-    let keep = |c: f64| c > 0.0 && c < 1.0;
-    let tu: Vec<_> = tu.into_iter().filter(|r| keep(r.0)).collect();
-    let tv: Vec<_> = tv
-        .into_iter()
-        .filter(|r| keep(r.0) && !(re == 400 && (r.0 - 0.9063).abs() < 1e-6))
-        .collect();
-    let mut su = vec![0.0; tu.len()];
-    let mut sv = vec![0.0; tv.len()];
-    let mut n = 0usize;
+    let mut sum = vec![0.0; g.points().len()];
     let nsamples = 10;
     for s in 0..nsamples {
         let t = t_end - t_avg + t_avg * s as f64 / (nsamples - 1) as f64;
@@ -182,27 +151,12 @@ fn cavity(case: &Path, kgc: u8, re: usize, t_end: f64, t_avg: f64) -> CavityErro
             sim.advance()
                 .unwrap_or_else(|e| panic!("cavity Re {re} kgc {kgc}: {e}"));
         }
-        let p = sim.particles();
-        for (acc, &(z, _)) in su.iter_mut().zip(&tu) {
-            *acc += velocity_at(p, &k, &phys, [0.5, z])[0];
+        for (acc, v) in sum.iter_mut().zip(cavity_profile(&g, sim.as_ref(), &phys)) {
+            *acc += v;
         }
-        for (acc, &(x, _)) in sv.iter_mut().zip(&tv) {
-            *acc += velocity_at(p, &k, &phys, [x, 0.5])[1];
-        }
-        n += 1;
     }
-    let eu: Vec<f64> = su
-        .iter()
-        .zip(&tu)
-        .map(|(s, r)| (s / n as f64 - r.1[col]).abs())
-        .collect();
-    let ev: Vec<f64> = sv
-        .iter()
-        .zip(&tv)
-        .map(|(s, r)| (s / n as f64 - r.1[col]).abs())
-        .collect();
-    let rms = |e: &[f64]| (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt();
-    let all: Vec<f64> = eu.iter().chain(&ev).copied().collect();
+    let avg: Vec<f64> = sum.iter().map(|s| s / nsamples as f64).collect();
+    let e = g.errors(&avg);
     let p = sim.particles();
     let outside = (p.npb..p.len())
         .filter(|&i| {
@@ -211,10 +165,10 @@ fn cavity(case: &Path, kgc: u8, re: usize, t_end: f64, t_avg: f64) -> CavityErro
         })
         .count();
     let out = CavityError {
-        rms: rms(&all),
-        max: all.iter().copied().fold(0.0, f64::max),
-        rms_u: rms(&eu),
-        rms_v: rms(&ev),
+        rms: e.rms,
+        max: e.max,
+        rms_u: e.rms_u,
+        rms_v: e.rms_v,
         lost: sim.nout_total().iter().sum(),
         outside,
     };
@@ -229,19 +183,10 @@ fn cavity(case: &Path, kgc: u8, re: usize, t_end: f64, t_avg: f64) -> CavityErro
         out.lost,
         out.outside
     );
-    for ((z, r), s) in tu.iter().zip(&su) {
-        eprintln!(
-            "  u(0.5, {z:.4}) = {:+.4}  Ghia {:+.4}",
-            s / n as f64,
-            r[col]
-        );
-    }
-    for ((x, r), s) in tv.iter().zip(&sv) {
-        eprintln!(
-            "  v({x:.4}, 0.5) = {:+.4}  Ghia {:+.4}",
-            s / n as f64,
-            r[col]
-        );
+    let reference = g.u.iter().chain(&g.v).map(|r| r.1);
+    for (j, ((q, r), m)) in g.points().iter().zip(reference).zip(&avg).enumerate() {
+        let c = if j < g.u.len() { 'u' } else { 'v' };
+        eprintln!("  {c}({:.4}, {:.4}) = {m:+.4}  Ghia {r:+.4}", q[0], q[1]);
     }
     out
 }
@@ -315,11 +260,17 @@ fn env_f64(name: &str, default: f64) -> f64 {
 /// averaged over t = 3-4 s (the same errors as over t = 7-8 s, measured: 0.167 and 0.168 rms).
 /// `SURGE_CAVITY_DP` / `SURGE_CAVITY_T` override both.
 fn cavity_quick(def: &str, kgc: u8) -> CavityError {
+    cavity_quick_re(def, kgc, 100, 0.04, 4.0, 1.0)
+}
+
+/// A quick cavity run at `re`, `dp` to `t_end`, profiles averaged over the last `t_avg`
+/// seconds; `SURGE_CAVITY_DP` / `SURGE_CAVITY_T` override dp and t_end.
+fn cavity_quick_re(def: &str, kgc: u8, re: usize, dp: f64, t_end: f64, t_avg: f64) -> CavityError {
     let tmp = tempfile::tempdir().unwrap();
-    let dp = env_f64("SURGE_CAVITY_DP", 0.04);
-    let t_end = env_f64("SURGE_CAVITY_T", 4.0);
+    let dp = env_f64("SURGE_CAVITY_DP", dp);
+    let t_end = env_f64("SURGE_CAVITY_T", t_end);
     let case = gencase(&xml_case(def), tmp.path(), "Cavity", dp);
-    cavity(&case, kgc, 100, t_end, 1.0)
+    cavity(&case, kgc, re, t_end, t_avg)
 }
 
 /// Issue 6's acceptance for the cavity (docs/kgc.md §11.1): the uncorrected run against Ghia
@@ -480,30 +431,6 @@ fn lid_driven_cavity_re100_kgc2_below_uncorrected() {
     );
 }
 
-/// The convergence study of the talk at Re 400 (dp 0.01, 0.007, 0.005; hours of run time: for
-/// the full tier, `cargo test --release --test kgc_cases -- --ignored cavity_re400`). Prints the
-/// errors of the uncorrected and corrected runs at each dp; `SURGE_CAVITY_T` sets the end time
-/// (default 30 s, the lid strip's length).
-#[test]
-#[ignore = "hours of run time: the full-resolution convergence study"]
-fn cavity_re400_convergence_study() {
-    let t_end = env_f64("SURGE_CAVITY_T", 30.0);
-    let tmp = tempfile::tempdir().unwrap();
-    for dp in [0.01, 0.007, 0.005] {
-        let case = gencase(&xml_case("LidCavity2D_Def.xml"), tmp.path(), "Cavity", dp);
-        for kgc in [0, 1, 2] {
-            let e = std::panic::catch_unwind(|| cavity(&case, kgc, 400, t_end, 2.0));
-            match e {
-                Ok(e) => eprintln!(
-                    "Re 400 dp {dp} kgc {kgc}: rms {:.4}, max {:.4}",
-                    e.rms, e.max
-                ),
-                Err(_) => eprintln!("Re 400 dp {dp} kgc {kgc}: the run failed"),
-            }
-        }
-    }
-}
-
 /// The cavity with one-row Neumann-by-Dirichlet walls (LidCavity2D_Neumann_Def.xml, KGC 1) at
 /// the dp of [`lid_driven_cavity_re100_kgc1_below_uncorrected`]: no fluid lost or leaked, and
 /// the error below the uncorrected run's bound.
@@ -514,6 +441,76 @@ fn lid_driven_cavity_re100_neumann_walls() {
     assert_eq!((e.lost, e.outside), (0, 0), "fluid lost or leaked");
     // The uncorrected run's bound (rms 0.2 U; a fluid at rest scores 0.308).
     assert!(e.rms < 0.2, "rms {}", e.rms);
+}
+
+/// How the cavity's error settles (how the averaging windows of the quick tests were chosen,
+/// docs/kgc.md §11.1): one run to `SURGE_CAVITY_T` (default 12 s), the profile sampled every
+/// 0.1 s, and per whole second t the errors of the average over [t − 1, t] (10 samples, as
+/// the tests average) and over [t − 2, t]. `SURGE_CAVITY_RE` (default 400), `SURGE_DIAG_KGC`
+/// (0), `SURGE_CAVITY_DP` (0.04).
+#[test]
+#[ignore = "diagnostic output, no assertion"]
+fn cavity_settling() {
+    let re = env_f64("SURGE_CAVITY_RE", 400.0) as usize;
+    let kgc = env_f64("SURGE_DIAG_KGC", 0.0) as u8;
+    let dp = env_f64("SURGE_CAVITY_DP", 0.04);
+    let t_end = env_f64("SURGE_CAVITY_T", 12.0);
+    let tmp = tempfile::tempdir().unwrap();
+    let case = gencase(&xml_case("LidCavity2D_Def.xml"), tmp.path(), "Cavity", dp);
+    let g = ghia(re);
+    let (mut sim, phys) = simulation(
+        &case,
+        Options {
+            kgc,
+            visco: Some(1.0 / re as f32),
+        },
+    );
+    let mut samples: Vec<Vec<f64>> = Vec::new();
+    let nper = 10;
+    let mut k = 1;
+    while k as f64 * 0.1 <= t_end + 1e-9 {
+        let t = k as f64 * 0.1;
+        while sim.time() < t {
+            sim.advance()
+                .unwrap_or_else(|e| panic!("cavity Re {re} kgc {kgc}: {e}"));
+        }
+        samples.push(cavity_profile(&g, sim.as_ref(), &phys));
+        if k % nper == 0 {
+            let avg = |n: usize| -> Option<Vec<f64>> {
+                let m = samples.len();
+                (m >= n).then(|| {
+                    let mut a = vec![0.0; samples[0].len()];
+                    for sm in &samples[m - n..] {
+                        for (x, y) in a.iter_mut().zip(sm) {
+                            *x += y / n as f64;
+                        }
+                    }
+                    a
+                })
+            };
+            let e1 = g.errors(&avg(nper).unwrap());
+            let e2 = avg(2 * nper).map(|a| g.errors(&a));
+            let p = sim.particles();
+            let outside = (p.npb..p.len())
+                .filter(|&i| {
+                    let q = p.pos[i];
+                    q[0] < 0.0 || q[0] > 1.0 || q[2] < 0.0 || q[2] > 1.0
+                })
+                .count();
+            eprintln!(
+                "Re {re} dp {dp} kgc {kgc} t {t:.1}: last 1 s rms {:.4} max {:.4} (u {:.4}, v {:.4}); last 2 s {}; u(0.5,0.5) {:+.4}; {} steps, {} excluded, {outside} outside",
+                e1.rms,
+                e1.max,
+                e1.rms_u,
+                e1.rms_v,
+                e2.map_or("-".into(), |e| format!("rms {:.4} max {:.4}", e.rms, e.max)),
+                samples.last().unwrap()[g.u.iter().position(|u| u.0 > 0.49).unwrap()],
+                sim.step(),
+                sim.nout_total().iter().sum::<u64>()
+            );
+        }
+        k += 1;
+    }
 }
 
 /// Region of a fluid particle in the unit cavity: the wall bands are 2h wide, a corner is in

@@ -7,7 +7,9 @@
 //! * plane Poiseuille flow: row-mean velocity against the series solution of Morris, Fox & Zhu
 //!   (1997) eq. 21;
 //! * waves: free-surface elevation at a gauge, wave height and period by zero up-crossings,
-//!   against the linear (Biesel) piston transfer function H/S = 2(cosh 2kd − 1)/(sinh 2kd + 2kd).
+//!   against the linear (Biesel) piston transfer function H/S = 2(cosh 2kd − 1)/(sinh 2kd + 2kd);
+//! * lid-driven cavity: Shepard-interpolated centreline velocities against Ghia, Ghia & Shin
+//!   (1982).
 
 use crate::error::{Error, Result};
 use crate::sph::kernel::{Kernel, Wendland};
@@ -369,6 +371,158 @@ pub fn biesel_piston(kd: f64) -> f64 {
     2.0 * ((2.0 * kd).cosh() - 1.0) / ((2.0 * kd).sinh() + 2.0 * kd)
 }
 
+// ---------------------------------------------------------------- lid-driven cavity
+
+/// The Ghia, Ghia & Shin (1982) centreline table points of the unit lid-driven cavity at one
+/// Reynolds number (`../shared/validation/ghia1982_table{1,2}_*.csv`, velocities in units of
+/// the lid speed U): the interior points only (the wall and lid points, where the value is
+/// imposed, are left out), and at Re 400 without the v value at x = 0.9063, a known misprint
+/// (the table's header says so).
+#[derive(Clone, Debug)]
+pub struct GhiaCavity {
+    pub re: u32,
+    /// (z, u/U) on the vertical centreline x = 0.5.
+    pub u: Vec<(f64, f64)>,
+    /// (x, v/U) on the horizontal centreline z = 0.5.
+    pub v: Vec<(f64, f64)>,
+}
+
+/// Errors of a cavity velocity profile against [`GhiaCavity`], |u − u_Ghia|/U at the table
+/// points: rms over both centrelines, the largest, and the rms of each centreline.
+#[derive(Clone, Copy, Debug)]
+pub struct CavityErrors {
+    pub rms: f64,
+    pub max: f64,
+    pub rms_u: f64,
+    pub rms_v: f64,
+}
+
+impl GhiaCavity {
+    /// Reads the two tables of `validation` (the shared validation folder) for `re` (100, 400
+    /// or 1000, the columns the tables hold).
+    pub fn read(validation: &Path, re: u32) -> Result<GhiaCavity> {
+        let col = match re {
+            100 => 1,
+            400 => 2,
+            1000 => 3,
+            _ => {
+                return Err(Error::Usage(format!(
+                    "no Ghia et al. (1982) cavity table for Re {re} (100, 400, 1000)"
+                )));
+            }
+        };
+        let table = |file: &str| -> Result<Vec<(f64, f64)>> {
+            let path = validation.join(file);
+            let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+            let mut rows = Vec::new();
+            for (n, line) in text.lines().enumerate() {
+                if line.starts_with('#') || line.starts_with(['x', 'y']) || line.trim().is_empty()
+                {
+                    continue;
+                }
+                let v: Vec<f64> = line
+                    .split(',')
+                    .map(|x| x.trim().parse::<f64>())
+                    .collect::<std::result::Result<_, _>>()
+                    .map_err(|e| Error::format(&path, format!("line {}: {e}", n + 1)))?;
+                if v.len() != 4 {
+                    return Err(Error::format(
+                        &path,
+                        format!("line {}: {} columns, expected 4", n + 1, v.len()),
+                    ));
+                }
+                if v[0] > 0.0 && v[0] < 1.0 {
+                    rows.push((v[0], v[col]));
+                }
+            }
+            Ok(rows)
+        };
+        let u = table("ghia1982_table1_u_vertical_centreline.csv")?;
+        let v = table("ghia1982_table2_v_horizontal_centreline.csv")?
+            .into_iter()
+            .filter(|r| !(re == 400 && (r.0 - 0.9063).abs() < 1e-6))
+            .collect();
+        Ok(GhiaCavity { re, u, v })
+    }
+
+    /// The sample points (x, z): the u points on x = 0.5, then the v points on z = 0.5.
+    pub fn points(&self) -> Vec<[f64; 2]> {
+        let u = self.u.iter().map(|&(z, _)| [0.5, z]);
+        let v = self.v.iter().map(|&(x, _)| [x, 0.5]);
+        u.chain(v).collect()
+    }
+
+    /// The measured profile of one state (the order of [`GhiaCavity::points`]: u at the u
+    /// points, v at the v points), by [`shepard_velocity_xz`] over all particles.
+    pub fn profile(&self, p: &CavityParticles) -> Vec<f64> {
+        let k = Wendland::new(p.h, true);
+        let nu = self.u.len();
+        self.points()
+            .iter()
+            .enumerate()
+            .map(|(j, &q)| shepard_velocity_xz(p, &k, q)[if j < nu { 0 } else { 1 }])
+            .collect()
+    }
+
+    /// Errors of a (time-averaged) profile in the order of [`GhiaCavity::points`], U = 1.
+    pub fn errors(&self, profile: &[f64]) -> CavityErrors {
+        let reference = self.u.iter().chain(&self.v).map(|r| r.1);
+        let e: Vec<f64> = profile
+            .iter()
+            .zip(reference)
+            .map(|(m, r)| (m - r).abs())
+            .collect();
+        let rms = |e: &[f64]| (e.iter().map(|x| x * x).sum::<f64>() / e.len() as f64).sqrt();
+        let (eu, ev) = e.split_at(self.u.len());
+        CavityErrors {
+            rms: rms(&e),
+            max: e.iter().copied().fold(0.0, f64::max),
+            rms_u: rms(eu),
+            rms_v: rms(ev),
+        }
+    }
+}
+
+/// The particles a cavity profile is measured on: every particle, fluid and wall (the wall
+/// rows carry the Dirichlet velocity, 0 or the lid's), 2D in the x-z plane; boundary particles
+/// are those with `is_bound(i)`.
+pub struct CavityParticles<'a> {
+    pub pos: &'a [[f64; 3]],
+    pub vel: &'a [[f32; 3]],
+    pub rhop: &'a [f32],
+    pub is_bound: &'a dyn Fn(usize) -> bool,
+    pub massbound: f32,
+    pub massfluid: f32,
+    pub h: f32,
+}
+
+/// Shepard interpolation Σ V_j v_j W / Σ V_j W (V_j = m_j/ρ_j) of the (x, z) velocity at `q`,
+/// over every particle.
+pub fn shepard_velocity_xz(p: &CavityParticles, k: &Wendland, q: [f64; 2]) -> [f64; 2] {
+    let h2 = 2.0 * p.h as f64;
+    let (mut s, mut u, mut w) = (0.0, 0.0, 0.0);
+    for i in 0..p.pos.len() {
+        let d = [p.pos[i][0] - q[0], p.pos[i][2] - q[1]];
+        if d[0].abs() >= h2 || d[1].abs() >= h2 {
+            continue;
+        }
+        let r = (d[0] * d[0] + d[1] * d[1]).sqrt();
+        if r >= h2 {
+            continue;
+        }
+        let m = if (p.is_bound)(i) {
+            p.massbound
+        } else {
+            p.massfluid
+        };
+        let vw = m as f64 / p.rhop[i] as f64 * k.w(r as f32) as f64;
+        s += vw;
+        u += vw * p.vel[i][0] as f64;
+        w += vw * p.vel[i][2] as f64;
+    }
+    [u / s, w / s]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -581,5 +735,22 @@ mod tests {
         assert!((interpolate(&track, 1.5) - 2.5).abs() < 1e-12);
         let rms = rms_against(&track, &[(0.5, 0.5), (1.5, 3.5)]);
         assert!((rms - (0.5f64).sqrt()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn ghia_tables_of_every_reynolds_number() {
+        for (re, nu, nv) in [(100, 15, 15), (400, 15, 14), (1000, 15, 15)] {
+            let g = GhiaCavity::read(&shared(), re).unwrap();
+            assert_eq!((g.u.len(), g.v.len()), (nu, nv), "Re {re}");
+            // The profile of a fluid at rest scores the table's own rms.
+            let e = g.errors(&vec![0.0; nu + nv]);
+            let all: Vec<f64> = g.u.iter().chain(&g.v).map(|r| r.1.abs()).collect();
+            let rms = (all.iter().map(|x| x * x).sum::<f64>() / all.len() as f64).sqrt();
+            assert!((e.rms - rms).abs() < 1e-12);
+        }
+        // Re 100 at rest: rms 0.308, max 0.841 (the figure the cavity test's bounds quote).
+        let e = GhiaCavity::read(&shared(), 100).unwrap().errors(&[0.0; 30]);
+        assert!((e.rms - 0.308).abs() < 5e-4 && (e.max - 0.841).abs() < 5e-4);
+        assert!(GhiaCavity::read(&shared(), 200).is_err());
     }
 }

@@ -152,7 +152,9 @@ pub fn run_suite(env: &Env, filter: Option<&str>) -> Result<SuiteResult> {
     };
     (env.log)("accuracy (error against run time):");
     for case in registry::accuracy_cases() {
-        if !want("accuracy", case.name) {
+        // A study of hours runs only when named by the filter (registry::AccuracyCase::on_request).
+        let named = filter == Some(case.name);
+        if !want("accuracy", case.name) || (case.on_request && !named) {
             continue;
         }
         let rows = runner::run_accuracy_case(env, &case)?;

@@ -87,6 +87,10 @@ pub enum Measure {
         window: (f64, f64),
         target: fn() -> (f64, f64),
     },
+    /// Lid-driven cavity: the centreline velocities (measures::GhiaCavity, Shepard
+    /// interpolation over all particles) averaged over the Part files of the last `t_avg`
+    /// seconds, against Ghia, Ghia & Shin (1982) at `re`; rms of |u − u_Ghia|/U.
+    Cavity { re: u32, t_avg: f64 },
 }
 
 /// An accuracy case of the error-against-run-time study.
@@ -113,6 +117,9 @@ pub struct AccuracyCase {
     /// The options this case runs (names of [`OPTIONS`]); empty: all of the tier. A case
     /// whose runs take minutes runs fewer options so that the full tier fits its time budget.
     pub only_options: &'static [&'static str],
+    /// Runs only when named (`surge compat --full --only <name>`), never as part of a whole
+    /// tier: a study of hours (the talk's cavity resolutions) that no tier's budget holds.
+    pub on_request: bool,
 }
 
 impl AccuracyCase {
@@ -236,6 +243,16 @@ fn piston09_target() -> (f64, f64) {
     (0.15, 2.0)
 }
 
+/// The lid-driven cavity (Re 100 as bundled: Visco 0.01).
+pub const LID_CAVITY: &str = include_str!("../../xml_cases/LidCavity2D_Def.xml");
+
+/// The bundled cavity at Re 400: ν = U L / Re = 0.0025 m²/s (the lid strip is made for
+/// TimeMax 30 s, the longest run of the cavity cases).
+pub fn lid_cavity_re400_xml(_dp: f64) -> String {
+    super::xmledit::set_parameter(LID_CAVITY, "Visco", "0.0025")
+        .expect("xml_cases/LidCavity2D_Def.xml has a Visco parameter (unit-tested)")
+}
+
 pub const STILL_WATER: &str = include_str!("../../xml_cases/StillWater2D_Def.xml");
 pub const PISTON_TANK: &str = include_str!("../../compat/cases/PistonTank2D_Def.xml");
 /// The still basin with its right part refined (dpratio 2): the VR options' hydrostatic case.
@@ -254,6 +271,13 @@ const WAVEMAKER06_DPS_FULL: &[f64] = &[0.15, 0.135, 0.12];
 const PISTON09_DPS_FULL: &[f64] = &[0.1, 0.08, 0.065];
 const PISTON09_THRESHOLD: f64 = 0.25;
 const PISTON09_THRESHOLD_REASON: &str = "measured 24-25% low at dp 0.1 (H/dp = 1.5) and 15-16% at dp 0.08, falling with dp; the artificial viscosity's decay exp(-2 nu k^2 x / c_g), nu = alpha h c0 / 8, is 4-8% over 3-4.5 m at dp 0.065-0.1 and density diffusion and disorder at 2 particles per wave height add as much again; no reference gauge output of this case exists in ../shared/reference; a paddle that makes no waves or the wrong ones is off by 50% or more";
+
+// The Re-400 cavity (sized and bounded by the runs measured in docs/kgc.md §11.1).
+const CAVITY400_DPS_FULL: &[f64] = &[0.05, 0.04, 0.033];
+const CAVITY400_TMAX: f64 = 10.0;
+const CAVITY400_THRESHOLD: f64 = 0.27;
+const CAVITY400_THRESHOLD_REASON: &str = "measured at dp 0.04 (tests/kgc_cases.rs, docs/kgc.md 11.1): uncorrected 0.23 U rms over every 1-s window from t = 4 to 30 s, KGC 1 0.20 U over t = 9-10 s and 0.21 U once settled (t > 23 s); the vortex stays far too weak at these dps because the sliding DBC lid's density ratchets up and pushes the fluid off the lid, so the bound says only that the lid drives the cavity the right way: a fluid at rest scores 0.323 U against the same table points";
+const CAVITY400_TALK_THRESHOLD_REASON: &str = "the bound of the coarse cavity400 case (a fluid at rest scores 0.323 U); not measured at the talk's dps (hours per run), where the error should fall, unless the sliding-lid ratchet of DBC (docs/kgc.md 11.1) dominates there too";
 
 /// The accuracy cases.
 pub fn accuracy_cases() -> Vec<AccuracyCase> {
@@ -281,6 +305,7 @@ pub fn accuracy_cases() -> Vec<AccuracyCase> {
             needs: "",
             vr_source: Some(Source::Bundled("StillWaterVR2D", STILL_WATER_VR)),
             only_options: &[],
+            on_request: false,
         },
         AccuracyCase {
             name: "dambreak2d",
@@ -300,6 +325,7 @@ pub fn accuracy_cases() -> Vec<AccuracyCase> {
             needs: "",
             vr_source: None,
             only_options: &[],
+            on_request: false,
         },
         AccuracyCase {
             name: "poiseuille",
@@ -321,6 +347,7 @@ pub fn accuracy_cases() -> Vec<AccuracyCase> {
             needs: "",
             vr_source: None,
             only_options: &[],
+            on_request: false,
         },
         AccuracyCase {
             name: "piston2d",
@@ -361,6 +388,7 @@ pub fn accuracy_cases() -> Vec<AccuracyCase> {
             // tank (its dp is the coarse one, fine = dp/2), alone and with KGC 1 (docs/vr.md
             // §8).
             only_options: &["baseline", "kgc1", "vr", "vr+kgc"],
+            on_request: false,
         },
         AccuracyCase {
             name: "wavemaker06",
@@ -391,6 +419,7 @@ pub fn accuracy_cases() -> Vec<AccuracyCase> {
             // 3D: each run costs as much as a whole 2D case; the baseline only (and VR, which
             // rejects moving boundaries at once), so that the full tier fits its budget.
             only_options: &["baseline", "vr"],
+            on_request: false,
         },
         AccuracyCase {
             name: "pistonbeach09",
@@ -429,6 +458,49 @@ pub fn accuracy_cases() -> Vec<AccuracyCase> {
             // Minutes per run at the finer dps: the baseline only (and VR, which rejects wave
             // paddles at once), so that the full tier fits its budget.
             only_options: &["baseline", "vr"],
+            on_request: false,
+        },
+        AccuracyCase {
+            name: "cavity400",
+            what: "lid-driven cavity at Re 400 (xml_cases/LidCavity2D_Def.xml with Visco 0.0025, sliding DBC lid): centreline velocities vs Ghia et al. (1982), averaged over t = 9-10 s",
+            source: Source::Template(lid_cavity_re400_xml),
+            dps_quick: &[],
+            dps_full: CAVITY400_DPS_FULL,
+            tmax: CAVITY400_TMAX,
+            tout: 0.1,
+            measure: Measure::Cavity {
+                re: 400,
+                t_avg: 1.0,
+            },
+            error_name: "rms |u - u_Ghia| / U over both centrelines",
+            threshold: CAVITY400_THRESHOLD,
+            threshold_reason: CAVITY400_THRESHOLD_REASON,
+            needs: "moving boundaries (<motion> mvrect)",
+            vr_source: None,
+            // No resolution map (the VR options would be rejected at once); the correction
+            // variants are what the study compares (issue 6).
+            only_options: &["baseline", "kgc1", "kgc2"],
+            on_request: false,
+        },
+        AccuracyCase {
+            name: "cavity400_talk",
+            what: "the talk's convergence study: lid-driven cavity at Re 400 at dp 0.01, 0.007, 0.005 to t = 30 s (the lid strip's length), centreline velocities vs Ghia et al. (1982) averaged over t = 28-30 s; hours per run, so only on request (--only cavity400_talk)",
+            source: Source::Template(lid_cavity_re400_xml),
+            dps_quick: &[],
+            dps_full: &[0.01, 0.007, 0.005],
+            tmax: 30.0,
+            tout: 0.25,
+            measure: Measure::Cavity {
+                re: 400,
+                t_avg: 2.0,
+            },
+            error_name: "rms |u - u_Ghia| / U over both centrelines",
+            threshold: CAVITY400_THRESHOLD,
+            threshold_reason: CAVITY400_TALK_THRESHOLD_REASON,
+            needs: "moving boundaries (<motion> mvrect)",
+            vr_source: None,
+            only_options: &["baseline", "kgc1", "kgc2"],
+            on_request: true,
         },
     ]
 }
@@ -442,5 +514,16 @@ mod tests {
         let x = poiseuille_xml(1e-4);
         assert!(x.contains("<definition dp=\"1e-4\">"), "{x}");
         assert!((piston_tank_target().0 - 0.0981789).abs() < 2e-5);
+    }
+
+    #[test]
+    fn cavity_template_sets_the_re400_viscosity() {
+        let x = lid_cavity_re400_xml(0.04);
+        assert!(x.contains("key=\"Visco\" value=\"0.0025\""), "{x}");
+        assert_eq!(x.matches("value=\"0.01\"").count(), 0);
+        // Only the talk's study is on request; every other case runs in its tier.
+        let cases = accuracy_cases();
+        let req: Vec<_> = cases.iter().filter(|c| c.on_request).map(|c| c.name).collect();
+        assert_eq!(req, ["cavity400_talk"]);
     }
 }

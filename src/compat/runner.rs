@@ -263,7 +263,13 @@ fn measure(
 ) -> Result<(f64, u64, u64, String)> {
     let lc = load_case(casepath)?;
     let c = &lc.constants;
-    let all = read_parts(data, None)?;
+    // The cavity averages over the end of the run only: read just those Part files (a fine
+    // run writes gigabytes in all).
+    let window = match case.measure {
+        Measure::Cavity { t_avg, .. } => Some((case.tmax - t_avg, case.tmax)),
+        _ => None,
+    };
+    let all = read_parts(data, window)?;
     let last = all
         .last()
         .ok_or_else(|| Error::Generation(format!("no Part file in {}", data.display())))?;
@@ -381,6 +387,46 @@ fn measure(
             }
             detail = format!("{}; target H={th:.4} m, T={tt} s", notes.join(", "));
             worst
+        }
+        Measure::Cavity { re, t_avg } => {
+            let g = measures::GhiaCavity::read(&shared.join("validation"), re)?;
+            let mut sum = vec![0.0; g.points().len()];
+            for s in &all {
+                let is_bound = |i: usize| (s.idp[i] as u64) < s.nbound;
+                let prof = g.profile(&measures::CavityParticles {
+                    pos: &s.pos,
+                    vel: &s.vel,
+                    rhop: &s.rhop,
+                    is_bound: &is_bound,
+                    massbound: c.massbound,
+                    massfluid: c.massfluid,
+                    h: c.h,
+                });
+                for (a, v) in sum.iter_mut().zip(prof) {
+                    *a += v / all.len() as f64;
+                }
+            }
+            let e = g.errors(&sum);
+            let centre = g.u.iter().position(|u| (u.0 - 0.5).abs() < 1e-9);
+            // Fluid outside the unit cavity at the end: leaked through a wall or the lid.
+            let outside = last
+                .fluid()
+                .filter(|&i| {
+                    let q = last.pos[i];
+                    q[0] < 0.0 || q[0] > 1.0 || q[2] < 0.0 || q[2] > 1.0
+                })
+                .count();
+            detail = format!(
+                "{} Part files over the last {t_avg} s: u rms {:.4}, v rms {:.4}, max {:.4}; u(0.5, 0.5) = {} (Ghia {}); {} fluid outside the cavity",
+                all.len(),
+                e.rms_u,
+                e.rms_v,
+                e.max,
+                centre.map_or("-".into(), |j| format!("{:+.4}", sum[j])),
+                centre.map_or("-".into(), |j| format!("{:+.4}", g.u[j].1)),
+                outside
+            );
+            e.rms
         }
     };
     Ok((err, np, steps, detail))
