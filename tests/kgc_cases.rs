@@ -24,9 +24,9 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use surge::cli::run::check_supported;
+use surge::compat::measures::{CavityParticles, GhiaCavity};
 use surge::io::solver_case::{LoadedCase, load_case};
 use surge::sph::config::RunConfig;
-use surge::compat::measures::{CavityParticles, GhiaCavity};
 use surge::sph::kernel::{Kernel, Wendland};
 use surge::sph::sim::Physical;
 use surge::sph::{Stepper, build};
@@ -294,7 +294,10 @@ fn lid_driven_cavity_re100_kgc1_below_uncorrected() {
     // 0.130 and 0.310).
     // The margin 0.02 U (measured difference 0.030 U) is 20 times the change of the
     // uncorrected error between the averages over t = 3-4 s and 7-8 s (0.001), so the ordering
-    // is not a sampling accident.
+    // is not a sampling accident. But the KGC 1 error has not settled at t = 4 s
+    // (`cavity_settling`, SURGE_CAVITY_RE=100, to 30 s): it rises to 0.125 U over t = 9-10 s,
+    // 0.138 over 19-20 s and 0.152 over 29-30 s, while the uncorrected error holds 0.165-0.172
+    // from t = 4 to 30 s; the Re-400 test compares the settled states (docs/kgc.md §11.1).
     assert!(
         e1.rms < e0.rms - 0.02,
         "kgc 1 rms {} vs uncorrected {}",
@@ -309,6 +312,80 @@ fn lid_driven_cavity_re100_kgc1_below_uncorrected() {
     );
     // Before the symmetric pressure form (docs/kgc.md §11.1) fluid leaked through the lid at
     // the downstream corner (2 particles by t = 1 s at this dp): none may.
+    assert_eq!((e1.lost, e1.outside), (0, 0), "kgc 1: fluid lost or leaked");
+    assert_eq!(
+        (e0.lost, e0.outside),
+        (0, 0),
+        "uncorrected: fluid lost or leaked"
+    );
+}
+
+/// The uncorrected and the KGC 1 cavity at `re`, dp 0.04, to `t_end` (profiles averaged over
+/// the last second), run side by side on one generated case (two threads: the pair takes the
+/// wall time of the slower run on two cores).
+fn cavity_pair(re: usize, t_end: f64) -> (CavityError, CavityError) {
+    let tmp = tempfile::tempdir().unwrap();
+    let dp = env_f64("SURGE_CAVITY_DP", 0.04);
+    let t_end = env_f64("SURGE_CAVITY_T", t_end);
+    let case = gencase(&xml_case("LidCavity2D_Def.xml"), tmp.path(), "Cavity", dp);
+    std::thread::scope(|s| {
+        let k0 = s.spawn(|| cavity(&case, 0, re, t_end, 1.0));
+        let k1 = s.spawn(|| cavity(&case, 1, re, t_end, 1.0));
+        (k0.join().unwrap(), k1.join().unwrap())
+    })
+}
+
+/// Issue 6's acceptance for the cavity at Re 400 (docs/kgc.md §11.1): dp 0.04, profiles
+/// averaged over t = 23-24 s, where both errors have settled (measured with the ignored
+/// `cavity_settling`, one run to 30 s per option, the error of every 1-s window): the
+/// uncorrected error settles by t = 4 s (0.2249-0.2354 U rms over the windows ending at
+/// t = 4..30 s, mean 0.2316), the KGC 1 error rises from 0.191 U (t = 3-4 s) and settles only
+/// after t = 22 s (0.2120-0.2131 U over the windows ending at t = 23..30 s). A comparison at
+/// t = 4 s, as at Re 100, would credit KGC with a transient.
+#[test]
+fn lid_driven_cavity_re400_kgc1_below_uncorrected() {
+    let (e0, e1) = cavity_pair(400, 24.0);
+    // Measured over t = 23-24 s: uncorrected rms 0.2319 U, max 0.4504 U (u 0.2074, v 0.2556);
+    // u(0.5, 0.5) = +0.000 against Ghia's −0.115: the vortex is as weak as at Re 100, for the
+    // same reason (the sliding DBC lid's density ratchet, docs/kgc.md §11.1). The bounds say
+    // only that the lid drives the cavity the right way: a fluid at rest scores rms 0.323 and
+    // max 0.758 against the same 29 table points.
+    assert!(e0.rms < 0.27, "uncorrected rms {}", e0.rms);
+    assert!(e0.max < 0.55, "uncorrected max {}", e0.max);
+    // Measured: KGC 1 rms 0.2121 U, max 0.4425 U (u 0.1706, v 0.2491), 0.020 U below the
+    // uncorrected run. The margin 0.01 U is the whole spread of the settled uncorrected error
+    // over its 1-s windows (0.2249-0.2354), so the ordering holds whichever window of the
+    // settled state is sampled. The max is not compared: it is the same point (u near the lid)
+    // within 0.01 U in both runs (0.4425 / 0.4504), inside that spread.
+    assert!(
+        e1.rms < e0.rms - 0.01,
+        "kgc 1 rms {} vs uncorrected {}",
+        e1.rms,
+        e0.rms
+    );
+    assert_eq!((e1.lost, e1.outside), (0, 0), "kgc 1: fluid lost or leaked");
+    assert_eq!(
+        (e0.lost, e0.outside),
+        (0, 0),
+        "uncorrected: fluid lost or leaked"
+    );
+}
+
+/// The same acceptance at Re 1000 (docs/kgc.md §11.1): dp 0.04, profiles averaged over
+/// t = 29-30 s (the lid strip of LidCavity2D_Def.xml lasts 30 s), with the margin of the Re-400
+/// test.
+#[test]
+#[ignore = "fails: at dp 0.04 over t = 29-30 s KGC 1 is rms 0.2720 U vs uncorrected 0.2814 U, 0.009 U below it, inside the 0.01 U margin (the settled uncorrected error spreads 0.2778-0.2839 over its 1-s windows, t = 4-20 s), and the KGC 1 error is still rising (0.248 at t = 4-5 s, 0.267 at 19-20 s, 0.273 at 28-29 s), so it has not settled by the end of the lid strip; max 0.515 vs 0.515 (docs/kgc.md §11.1)"]
+fn lid_driven_cavity_re1000_kgc1_below_uncorrected() {
+    let (e0, e1) = cavity_pair(1000, 30.0);
+    // A fluid at rest scores rms 0.341 and max 0.659 against the 30 table points.
+    assert!(e0.rms < 0.31, "uncorrected rms {}", e0.rms);
+    assert!(
+        e1.rms < e0.rms - 0.01,
+        "kgc 1 rms {} vs uncorrected {}",
+        e1.rms,
+        e0.rms
+    );
     assert_eq!((e1.lost, e1.outside), (0, 0), "kgc 1: fluid lost or leaked");
     assert_eq!(
         (e0.lost, e0.outside),

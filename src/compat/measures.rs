@@ -416,8 +416,7 @@ impl GhiaCavity {
             let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
             let mut rows = Vec::new();
             for (n, line) in text.lines().enumerate() {
-                if line.starts_with('#') || line.starts_with(['x', 'y']) || line.trim().is_empty()
-                {
+                if line.starts_with('#') || line.starts_with(['x', 'y']) || line.trim().is_empty() {
                     continue;
                 }
                 let v: Vec<f64> = line

@@ -276,7 +276,7 @@ const PISTON09_THRESHOLD_REASON: &str = "measured 24-25% low at dp 0.1 (H/dp = 1
 const CAVITY400_DPS_FULL: &[f64] = &[0.05, 0.04, 0.033];
 const CAVITY400_TMAX: f64 = 10.0;
 const CAVITY400_THRESHOLD: f64 = 0.27;
-const CAVITY400_THRESHOLD_REASON: &str = "measured at dp 0.04 (tests/kgc_cases.rs, docs/kgc.md 11.1): uncorrected 0.23 U rms over every 1-s window from t = 4 to 30 s, KGC 1 0.20 U over t = 9-10 s and 0.21 U once settled (t > 23 s); the vortex stays far too weak at these dps because the sliding DBC lid's density ratchets up and pushes the fluid off the lid, so the bound says only that the lid drives the cavity the right way: a fluid at rest scores 0.323 U against the same table points";
+const CAVITY400_THRESHOLD_REASON: &str = "measured over t = 9-10 s (compat --full --only cavity400): baseline 0.217 / 0.232 / 0.219 U rms at dp 0.05 / 0.04 / 0.033, kgc1 0.194 / 0.198 / 0.195, kgc2 0.203 / 0.205 / 0.205, flat in dp; KGC 1 is not settled at t = 10 s (at dp 0.04 it rises to 0.212 by t = 23 s and stays there, the baseline holds 0.225-0.235 from t = 4 to 30 s; docs/kgc.md 11.1); the vortex stays far too weak at these dps because the sliding DBC lid's density ratchets up and pushes the fluid off the lid, so the bound says only that the lid drives the cavity the right way: a fluid at rest scores 0.323 U against the same table points";
 const CAVITY400_TALK_THRESHOLD_REASON: &str = "the bound of the coarse cavity400 case (a fluid at rest scores 0.323 U); not measured at the talk's dps (hours per run), where the error should fall, unless the sliding-lid ratchet of DBC (docs/kgc.md 11.1) dominates there too";
 
 /// The accuracy cases.
@@ -523,7 +523,11 @@ mod tests {
         assert_eq!(x.matches("value=\"0.01\"").count(), 0);
         // Only the talk's study is on request; every other case runs in its tier.
         let cases = accuracy_cases();
-        let req: Vec<_> = cases.iter().filter(|c| c.on_request).map(|c| c.name).collect();
+        let req: Vec<_> = cases
+            .iter()
+            .filter(|c| c.on_request)
+            .map(|c| c.name)
+            .collect();
         assert_eq!(req, ["cavity400_talk"]);
     }
 }
