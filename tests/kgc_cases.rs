@@ -375,7 +375,7 @@ fn lid_driven_cavity_re400_kgc1_below_uncorrected() {
 /// t = 29-30 s (the lid strip of LidCavity2D_Def.xml lasts 30 s), with the margin of the Re-400
 /// test.
 #[test]
-#[ignore = "fails: at dp 0.04 over t = 29-30 s KGC 1 is rms 0.2720 U vs uncorrected 0.2814 U, 0.009 U below it, inside the 0.01 U margin (the settled uncorrected error spreads 0.2778-0.2839 over its 1-s windows, t = 4-20 s), and the KGC 1 error is still rising (0.248 at t = 4-5 s, 0.267 at 19-20 s, 0.273 at 28-29 s), so it has not settled by the end of the lid strip; max 0.515 vs 0.515 (docs/kgc.md §11.1)"]
+#[ignore = "fails: at dp 0.04 over t = 29-30 s KGC 1 is rms 0.2720 U vs uncorrected 0.2810 U (max 0.5153 both), 0.009 U below it, inside the 0.01 U margin (the settled uncorrected error spreads 0.2778-0.2839 over its 1-s windows, t = 4-20 s), and the KGC 1 error is still rising (0.248 at t = 4-5 s, 0.267 at 19-20 s, 0.273 at 28-29 s), so it has not settled by the end of the lid strip (docs/kgc.md §11.1)"]
 fn lid_driven_cavity_re1000_kgc1_below_uncorrected() {
     let (e0, e1) = cavity_pair(1000, 30.0);
     // A fluid at rest scores rms 0.341 and max 0.659 against the 30 table points.
