@@ -288,11 +288,12 @@ fn lid_driven_cavity_re100_kgc1_below_uncorrected() {
     assert!(e0.rms < 0.2, "uncorrected rms {}", e0.rms);
     assert!(e0.max < 0.5, "uncorrected max {}", e0.max);
     let e1 = cavity_quick("LidCavity2D_Def.xml", 1);
-    // Measured: rms 0.119 U, max 0.284 U with the conservative pressure term (docs/kgc.md
-    // §8), no fluid particle lost or outside the cavity (the same DBC walls and lid, so the
-    // same ratchet: the gain is the corrected operators'; with the previous symmetric form
-    // 0.130 and 0.310).
-    // The margin 0.02 U (measured difference 0.030 U) is 20 times the change of the
+    // Measured: rms 0.122 U, max 0.288 U with the conservative pressure term (docs/kgc.md
+    // §8) and the coefficients carried from the previous evaluation (§8.3; 0.119 / 0.284 with
+    // those of the same evaluation), no fluid particle lost or outside the cavity (the same
+    // DBC walls and lid, so the same ratchet: the gain is the corrected operators'; with the
+    // previous symmetric form 0.130 and 0.310).
+    // The margin 0.02 U (measured difference 0.045 U) is 20 times the change of the
     // uncorrected error between the averages over t = 3-4 s and 7-8 s (0.001), so the ordering
     // is not a sampling accident. But the KGC 1 error has not settled at t = 4 s
     // (`cavity_settling`, SURGE_CAVITY_RE=100, to 30 s): it rises to 0.125 U over t = 9-10 s,

@@ -175,8 +175,10 @@ fn dam_break(orders: &[i32]) {
         // After the impact the corrected solver excludes particles by density (RhopOut
         // 700/1300) where fluid is driven into the DBC wall during the run-up and the
         // overturning (docs/kgc.md §10; the uncorrected run loses 9, by position): 5% bounds
-        // the measured 1.4% (kgc 1) and 3.9% (kgc 2; 3.1% and 8.9% with the symmetric form
-        // used before, 4.3% with the difference form before that) and catches a failing
+        // the measured 2.4% (kgc 1) and 4.0% (kgc 2) with the coefficients carried from the
+        // previous evaluation (docs/kgc.md §8.3; 1.4% and 3.9% with those of the same
+        // evaluation, 3.1% and 8.9% with the symmetric form used before, 4.3% with the
+        // difference form before that) and catches a failing
         // limiter (90% lost).
         assert!(
             lost * 20 <= nf0,
@@ -199,8 +201,10 @@ fn dam_break_with_kgc1_stays_stable_and_tracks_the_experiment() {
 }
 
 /// With the conservative pressure term (docs/kgc.md §8) KGC 2 passes the same bounds;
-/// measured: max |v| 21.6 m/s, none excluded by 0.7 s and 49 (3.9%) by 1.5 s, rms front
-/// error 0.171 L (with the previous symmetric form: 17.1 m/s, 14 and 111, 0.182 L).
+/// measured with the carried coefficients (docs/kgc.md §8.3): max |v| 13.5 m/s, none excluded
+/// by 0.7 s and 50 (4.0%) by 1.5 s, rms front error 0.170 L (with the coefficients of the same
+/// evaluation 21.6 m/s, 0 and 49, 0.171 L; with the previous symmetric form: 17.1 m/s, 14 and
+/// 111, 0.182 L).
 #[test]
 fn dam_break_with_kgc2_stays_stable_and_tracks_the_experiment() {
     dam_break(&[2]);
@@ -249,13 +253,14 @@ fn check_hydrostatic(kgc: i32) {
     eprintln!("kgc {kgc}: worst pressure error {e:.4} of rho0 g H, rms speed {v:.4} m/s");
     // At least as good as the uncorrected solver (its own bound is 4%,
     // tests/sph_hydrostatic.rs), with 0.2% of rho0 g H for the different summation. Measured:
-    // uncorrected 0.0283, kgc 1 0.0176, kgc 2 0.0077.
+    // uncorrected 0.0283, kgc 1 0.0177, kgc 2 0.0062 (carried coefficients, docs/kgc.md §8.3;
+    // 0.0176 and 0.0077 with those of the same evaluation).
     assert!(
         e < e0 + 0.002,
         "kgc {kgc}: pressure error {e} vs uncorrected {e0}"
     );
     // Spurious currents: 5% of sqrt(g H), as for the uncorrected solver (measured 0.146 m/s
-    // uncorrected, 0.123 m/s kgc 1, 0.306 m/s kgc 2).
+    // uncorrected, 0.123 m/s kgc 1, 0.323 m/s kgc 2).
     assert!(
         v < 0.05 * (9.81f64 * 15.0).sqrt(),
         "kgc {kgc}: rms speed {v}"
@@ -269,7 +274,8 @@ fn still_water_with_kgc1_is_hydrostatic() {
 
 /// KGC 2 was unstable here with the previous symmetric pressure term (a disturbance from the
 /// floor corners, NaN before 6 s); with the conservative term (docs/kgc.md §8) measured:
-/// worst pressure error 0.0077 of rho0 g H, rms speed at most 0.306 m/s.
+/// worst pressure error 0.0062 of rho0 g H, rms speed at most 0.323 m/s (0.0077 and 0.306 with
+/// the coefficients of the same evaluation instead of the carried ones, §8.3).
 #[test]
 fn still_water_with_kgc2_is_hydrostatic() {
     check_hydrostatic(2);

@@ -1,29 +1,22 @@
 //! The batched form of the corrected solver's fluid particles (docs/kgc.md §8, §8.3, §10): the
 //! same equations as the scalar src/sph/kgc_pass.rs, evaluated on the lanes of
 //! src/sph/pair_batch.rs ([`Chunk`] gather, [`lane_geo`]/[`lane_pair`], [`run_on`] for the
-//! baseline and AVX2 builds), in the same two passes:
+//! baseline and AVX2 builds):
 //!
-//! 1. [`coefficients`]: the moment sums of every fluid particle in lanes ([`Moments`]), then
-//!    its blended coefficients ñ_i, ã_i by [`kgc_pass::finish`] (f64, once per particle);
-//! 2. [`corrected_particle`]: the pair terms. The blended gradient Gᵠ_ij = ñ_i∘∇_i W_ij +
-//!    ã_i W_ij is linear in the focal particle's coefficients, so the sums that use it split
-//!    into uncorrected sums times ñ_i and ã_i, applied once per particle:
-//!
-//! ```text
-//! Σ_j c_j Gᵠᵅ_ij = ñᵅ_i Σ_j c_j ∇ᵅ_i W_ij + ãᵅ_i Σ_j c_j W_ij
-//! ```
-//!
-//!    with c_j = m_j/ρ_j for the p_i part of the conservative pressure term
-//!    −(p_i/ρ_i) Σ_j (m_j/ρ_j) Gᵠ_ij, and c_jᵅ = m_j (ρ_i/ρ_j) v_ijᵅ for the continuity term.
-//!    The p_j part −Σ_j m_j p_j/(ρ_i ρ_j) (ñ_j∘∇_i W_ij − ã_j W_ij) carries the neighbour's
-//!    coefficients, gathered into lanes next to the chunk ([`KChunk`]; boundary neighbours
-//!    have ñ = 1, ã = 0 and need none). The uncorrected terms (viscosity, the cubic kernel's
-//!    tensile term, density diffusion, the dt term) are summed as in the uncorrected lanes.
+//! * [`corrected_particle`], the force loop, one gather per kind of neighbour: in a first loop
+//!   over the lanes the moment sums (the coefficients of the next evaluation, §8.3) and the
+//!   corrected terms of the scalar `pairs` — the conservative pressure pair with the focal
+//!   particle's carried coefficients and the neighbour's, gathered into coefficient lanes next
+//!   to the chunk ([`KChunk`]; boundary neighbours have ñ = 1, ã = 0), and the continuity term
+//!   with Gᵠ_ij; in a second loop the uncorrected terms (viscosity, the cubic kernel's tensile
+//!   term, density diffusion, the dt term) as in the uncorrected lanes;
+//! * [`coefficients`], the moments alone, for the evaluations that have no carried
+//!   coefficients.
 //!
 //! Each pair's contributions are bitwise those of the scalar path (same kernel values,
-//! [`super::kernel::Kernel::w_sel`], same operations) except for the order of the additions
-//! (lanes, and the factoring above), i.e. they differ by rounding: the test is
-//! tests/sph_pair_batch.rs. `SURGE_PAIR_PATH=scalar` selects the scalar corrected path.
+//! [`super::kernel::Kernel::w_sel`], same operations); the sums differ from it by the order
+//! of the additions (lanes), i.e. by rounding: the test is tests/sph_pair_batch.rs.
+//! `SURGE_PAIR_PATH=scalar` selects the scalar corrected path.
 use super::interaction::{Acc, Ctx, FocalI, Worker};
 use super::kernel::Kernel;
 use super::kgc_pass::{self, Sums};

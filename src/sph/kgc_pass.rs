@@ -1,14 +1,16 @@
-//! The corrected solver's fluid particles (docs/kgc.md §8), in two passes over each fluid
-//! particle's pairs, gathered by [`gather`] (cell search, candidate filter, 2h test and
-//! kernel values, the same as the uncorrected force loop of src/sph/interaction.rs):
-//! 1. [`coefficients`], before the force loop: the moment sums over the fluid and boundary
-//!    neighbours (src/kgc/moments.rs, with V_j = m_j/ρ_j and the focal point's V_i W(0)),
-//!    turned into the coefficients ñ_i, ã_i of the blended gradient Gᵠ_ij = ñ_i∘∇_i W_ij +
-//!    ã_i W_ij (src/kgc/blend.rs) ([`finish`]);
-//! 2. [`corrected_particle`], in the force loop: the pair terms with the corrected gradient
-//!    in the continuity equation and the conservative pressure term
-//!    m_j (p_i Gᵠ_ij − p_j Gᵠ_ji)/(ρ_i ρ_j) (src/kgc/pressure.rs), which needs the coefficients
-//!    of both particles: hence the pass before.
+//! The corrected solver's fluid particles in scalar form (docs/kgc.md §8; the batched form,
+//! used where the options allow, is src/sph/kgc_batch.rs), over each fluid particle's pairs
+//! gathered by [`gather`] (cell search, candidate filter, 2h test and kernel values, the same
+//! as the uncorrected force loop of src/sph/interaction.rs):
+//! * [`corrected_particle`], the force loop: the pair terms with the corrected gradient in the
+//!   continuity equation and the conservative pressure term m_j (p_i Gᵠ_ij − p_j Gᵠ_ji)/(ρ_i ρ_j)
+//!   (src/kgc/pressure.rs), with the coefficients of both particles carried from the previous
+//!   evaluation (`Ctx::kgc`, docs/kgc.md §8.3), and the moment sums over the same pairs
+//!   (src/kgc/moments.rs, with V_j = m_j/ρ_j and the focal point's V_i W(0)) turned into the
+//!   coefficients ñ_i, ã_i of the blended gradient Gᵠ_ij = ñ_i∘∇_i W_ij + ã_i W_ij
+//!   (src/kgc/blend.rs, [`finish`]) for the next evaluation;
+//! * [`coefficients`], the same moments alone in a pass before the force loop, where no
+//!   coefficients are carried (the first evaluation, after exclusions).
 use super::interaction::{Acc, Ctx, FocalI, Geo, Input, NbData, Row, Worker, filter, pair_from};
 use super::interaction::{pair_geo, pair_terms};
 use super::kernel::Kernel;
