@@ -19,7 +19,7 @@
      have no fluid neighbours and cost only the cell search.
      Measured drawback (docs/kgc.md §11.1): with DBC the sliding lid's density ratchets up
      (1050 kg/m^3 against 1009 at the fixed walls) and pushes the fluid away from it, so the
-     vortex stays far too weak (0.17 U rms off Ghia at dp 0.04; KGC 1: 0.14 U).
+     vortex stays far too weak (0.17 U rms off Ghia at dp 0.04; KGC 1: 0.12 U at t = 3-4 s, docs/kgc.md 11.1).
 
      The lid length is tied to TimeMax: for a longer run lengthen the lid strip (point x and
      size x of the mk 10 box) and posmax x by U*(extra time).
