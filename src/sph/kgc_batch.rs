@@ -25,7 +25,6 @@ use super::physics::{Ddt, Viscosity};
 use crate::kgc::correction::Correction;
 use crate::kgc::gradient::Coeffs32;
 use crate::kgc::pressure::pressure_pair;
-use rayon::prelude::*;
 use std::marker::PhantomData;
 
 /// The batched [`kgc_pass::coefficients`]: `out` gets the blended coefficients of every fluid
@@ -34,24 +33,14 @@ pub(super) fn coefficients<K: Kernel, V: Viscosity, D: Ddt, C: Correction, const
     cx: &Ctx<K, V, D>,
     out: &mut Vec<Coeffs32>,
 ) {
-    let inp = cx.inp;
-    let npb = inp.npb;
-    out.clear();
-    out.resize(inp.pos.len(), Coeffs32::IDENTITY);
-    out[npb..]
-        .par_iter_mut()
-        .enumerate()
-        .with_min_len(256)
-        .for_each_init(Worker::new, |w, (ii, k)| {
-            let i = ii + npb;
-            w.set_cell(inp, inp.grid.coords(inp.pos[i]), true);
-            let (sf, sb) = if inp.two_d {
-                moment_sums::<K, V, D, C, AVX2, true>(cx, w, i)
-            } else {
-                moment_sums::<K, V, D, C, AVX2, false>(cx, w, i)
-            };
-            *k = kgc_pass::finish::<C>(inp, cx.nb, i, &sf, &sb, cx.w0);
-        });
+    kgc_pass::for_each_fluid(cx, out, |w, i| {
+        let (sf, sb) = if cx.inp.two_d {
+            moment_sums::<K, V, D, C, AVX2, true>(cx, w, i)
+        } else {
+            moment_sums::<K, V, D, C, AVX2, false>(cx, w, i)
+        };
+        kgc_pass::finish::<C>(cx.inp, cx.nb, i, &sf, &sb, cx.w0)
+    });
 }
 
 /// The moment sums of fluid particle `i` (its cell set in `w`) over its fluid and its

@@ -28,6 +28,24 @@ pub(super) fn coefficients<K: Kernel, V: Viscosity, D: Ddt, C: Correction>(
     cx: &Ctx<K, V, D>,
     out: &mut Vec<Coeffs32>,
 ) {
+    for_each_fluid(cx, out, |w, i| {
+        let (pf, pb) = gather_both(cx, w, i);
+        particle_coeffs::<K, V, D, C>(cx, i, pf, pb)
+    });
+}
+
+/// Fills `out` (one entry per particle) with `of(worker, i)` for every fluid particle i (its
+/// cell set in the worker), in parallel, and [`Coeffs32::IDENTITY`] for the boundary
+/// particles: the pass of [`coefficients`] and of its batched form (src/sph/kgc_batch.rs).
+pub(super) fn for_each_fluid<K, V, D>(
+    cx: &Ctx<K, V, D>,
+    out: &mut Vec<Coeffs32>,
+    of: impl Fn(&mut Worker, usize) -> Coeffs32 + Sync + Send,
+) where
+    K: Sync,
+    V: Sync,
+    D: Sync,
+{
     let inp = cx.inp;
     let npb = inp.npb;
     out.clear();
@@ -39,8 +57,7 @@ pub(super) fn coefficients<K: Kernel, V: Viscosity, D: Ddt, C: Correction>(
         .for_each_init(Worker::new, |w, (ii, k)| {
             let i = ii + npb;
             w.set_cell(inp, inp.grid.coords(inp.pos[i]), true);
-            let (pf, pb) = gather_both(cx, w, i);
-            *k = particle_coeffs::<K, V, D, C>(cx, i, pf, pb);
+            *k = of(w, i);
         });
 }
 
