@@ -358,8 +358,14 @@ fn lid_driven_cavity_re400_kgc1_below_uncorrected() {
     // over its 1-s windows (0.2249-0.2354), so the ordering holds whichever window of the
     // settled state is sampled. The max is not compared: it is the same point (u near the lid)
     // within 0.01 U in both runs (0.4425 / 0.4504), inside that spread.
+    kgc1_below_by(&e0, &e1, 0.01);
+}
+
+/// The settled-state acceptance of the Re-400 and Re-1000 tests: KGC 1 at least `margin` below
+/// the uncorrected rms error, and no fluid lost or leaked in either run.
+fn kgc1_below_by(e0: &CavityError, e1: &CavityError, margin: f64) {
     assert!(
-        e1.rms < e0.rms - 0.01,
+        e1.rms < e0.rms - margin,
         "kgc 1 rms {} vs uncorrected {}",
         e1.rms,
         e0.rms
@@ -381,18 +387,7 @@ fn lid_driven_cavity_re1000_kgc1_below_uncorrected() {
     let (e0, e1) = cavity_pair(1000, 30.0);
     // A fluid at rest scores rms 0.341 and max 0.659 against the 30 table points.
     assert!(e0.rms < 0.31, "uncorrected rms {}", e0.rms);
-    assert!(
-        e1.rms < e0.rms - 0.01,
-        "kgc 1 rms {} vs uncorrected {}",
-        e1.rms,
-        e0.rms
-    );
-    assert_eq!((e1.lost, e1.outside), (0, 0), "kgc 1: fluid lost or leaked");
-    assert_eq!(
-        (e0.lost, e0.outside),
-        (0, 0),
-        "uncorrected: fluid lost or leaked"
-    );
+    kgc1_below_by(&e0, &e1, 0.01);
 }
 
 fn couette_dbc(kgc: u8) {

@@ -27,7 +27,8 @@ pub struct Forces {
     pub tau_new: Vec<[f32; 6]>,
     /// KGC: the blended coefficients of this evaluation's state (from the force loop's moment
     /// sums; the identity for boundary particles), for the next evaluation (docs/kgc.md §8.3;
-    /// empty without KGC).
+    /// empty without KGC). `Sim` moves them out after each evaluation (its `kgc_lag`), so
+    /// read through `Sim::forces_ref` this holds the buffer of an earlier evaluation.
     pub kgc_next: Vec<Coeffs32>,
     scratch: Scratch,
 }
