@@ -130,8 +130,8 @@ fn kinds<
     let (pi, pfi) = (inp.pos[i], [cx.pf.x[i], cx.pf.y[i], cx.pf.z[i]]);
     let mut fi = FocalI::new::<K, V, D, false>(cx, i);
     fi.kgc = cx.kgc[i];
-    let (ch, kc) =
-        lanes.gather_with_coeffs(cx.pf, inp.pos, cx.nb, cx.kgc, pi, pfi, fluid, cx.thr, buf);
+    let (ch, kc) = lanes
+        .gather_with_coeffs::<TWO_D>(cx.pf, inp.pos, cx.nb, cx.kgc, pi, pfi, fluid, cx.thr, buf);
     let f = run_on::<Corrected<C, false, SERIES, TWO_D>, K, V, D, AVX2>(cx, &fi, ch, kc, a);
     let mut fi = FocalI::new::<K, V, D, true>(cx, i);
     fi.kgc = cx.kgc[i];
@@ -259,15 +259,18 @@ impl<
                 let vf = g.fac * inv_rho;
                 let vg = [vf * g.dx[0], vf * g.dx[1], vf * g.dx[2]];
                 s.add::<C, TWO_D>(t, g.w * inv_rho, vg, g.dx);
-                // The corrected terms, as the scalar path's `pairs`.
+                // The corrected terms, as the scalar path's `pairs`. In 2D the y parts are
+                // zero (∇W and ã have no y) and not evaluated: y is not gathered.
+                let y = |v: &[[f32; L]; 3]| if TWO_D { 0.0 } else { v[1][t] };
                 let kj = Coeffs32 {
-                    n: [kc.n[0][t], kc.n[1][t], kc.n[2][t]],
-                    a: [kc.a[0][t], kc.a[1][t], kc.a[2][t]],
+                    n: [kc.n[0][t], y(&kc.n), kc.n[2][t]],
+                    a: [kc.a[0][t], y(&kc.a), kc.a[2][t]],
                 };
+                let gi = ki.weight(p.fr, g.w);
                 let prs = pressure_pair(
                     di.p_rho * p.inv_rho_j,
                     ch.p_rho[t] * di.inv_rho,
-                    ki,
+                    gi,
                     &kj,
                     p.fr,
                     g.w,
@@ -275,7 +278,7 @@ impl<
                 for k in 0..3 {
                     acc[k][t] += -mass_j * prs[k];
                 }
-                ar[t] += p.continuity(ki.weight(p.fr, g.w));
+                ar[t] += p.continuity(gi);
             }
             // The uncorrected terms in a second loop over the same lanes (the geometry
             // evaluated again): in one loop with all the sums above, the optimiser did not

@@ -207,7 +207,7 @@ fn pairs<
         let prs = pressure_pair(
             fi.di.p_rho * p.inv_rho_j,
             dj.p_rho * fi.di.inv_rho,
-            ki,
+            gk,
             kj,
             p.fr,
             g.w,

@@ -91,12 +91,18 @@ impl KChunk {
         a: [[0.0; L]; 3],
     };
 
+    /// Sets lane t to `k`; `TWO_D` leaves y (not read in 2D, where ∇W and ã have no y).
     #[inline(always)]
-    fn set(&mut self, t: usize, k: &Coeffs32) {
-        for d in 0..3 {
-            self.n[d][t] = k.n[d];
-            self.a[d][t] = k.a[d];
+    fn set<const TWO_D: bool>(&mut self, t: usize, k: &Coeffs32) {
+        // Written out: as a loop over d with the 2D skip, the gather cost 25% more (measured).
+        self.n[0][t] = k.n[0];
+        self.a[0][t] = k.a[0];
+        if !TWO_D {
+            self.n[1][t] = k.n[1];
+            self.a[1][t] = k.a[1];
         }
+        self.n[2][t] = k.n[2];
+        self.a[2][t] = k.a[2];
     }
 }
 
@@ -124,15 +130,15 @@ impl Lanes {
         thr: f32,
         buf: &mut Vec<u32>,
     ) -> &[Chunk] {
-        self.fill::<false>(pf, pos, nb, &[], pi, pfi, rows, thr, buf);
+        self.fill::<false, false>(pf, pos, nb, &[], pi, pfi, rows, thr, buf);
         &self.chunks[..self.n.div_ceil(L)]
     }
 
     /// [`Lanes::gather`] with the neighbours' KGC coefficients `kgc` (one per particle) in
-    /// lanes of the same order.
+    /// lanes of the same order (`TWO_D`: without their y components, see [`KChunk::set`]).
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    pub(super) fn gather_with_coeffs(
+    pub(super) fn gather_with_coeffs<const TWO_D: bool>(
         &mut self,
         pf: &Soa,
         pos: &[[f64; 3]],
@@ -144,7 +150,7 @@ impl Lanes {
         thr: f32,
         buf: &mut Vec<u32>,
     ) -> (&[Chunk], &[KChunk]) {
-        self.fill::<true>(pf, pos, nb, kgc, pi, pfi, rows, thr, buf);
+        self.fill::<true, TWO_D>(pf, pos, nb, kgc, pi, pfi, rows, thr, buf);
         let nc = self.n.div_ceil(L);
         (&self.chunks[..nc], &self.kchunks[..nc])
     }
@@ -152,7 +158,7 @@ impl Lanes {
     /// The gather of [`Lanes::gather`]; `WITH_K` also fills the coefficient lanes from `kgc`.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn fill<const WITH_K: bool>(
+    fn fill<const WITH_K: bool, const TWO_D: bool>(
         &mut self,
         pf: &Soa,
         pos: &[[f64; 3]],
@@ -191,7 +197,7 @@ impl Lanes {
                 ];
                 self.chunks[self.n / L].set(self.n % L, dx, &nb[j]);
                 if WITH_K {
-                    self.kchunks[self.n / L].set(self.n % L, &kgc[j]);
+                    self.kchunks[self.n / L].set::<TWO_D>(self.n % L, &kgc[j]);
                 }
                 self.n += 1;
             }
@@ -213,7 +219,7 @@ impl Lanes {
             if WITH_K {
                 let last = &mut self.kchunks[nc - 1];
                 for t in self.n % L..L {
-                    last.set(t, &Coeffs32::IDENTITY);
+                    last.set::<TWO_D>(t, &Coeffs32::IDENTITY);
                 }
             }
         }

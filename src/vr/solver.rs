@@ -439,8 +439,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                     if corrected {
                         // The conservative corrected pressure term (src/kgc/pressure.rs):
                         // m_j (p_i Gᵠ_ij − p_j Gᵠ_ji)/(ρ_i ρ_j).
-                        let pp =
-                            pressure_pair(press[i] * rr, press[j] * rr, &kgc[i], &kgc[j], fr, w);
+                        let pp = pressure_pair(press[i] * rr, press[j] * rr, gk, &kgc[j], fr, w);
                         for a in 0..3 {
                             ace[a] -= mj * pp[a];
                         }
