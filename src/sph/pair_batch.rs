@@ -170,7 +170,10 @@ impl Lanes {
         thr: f32,
         buf: &mut Vec<u32>,
     ) {
-        self.n = 0;
+        // The neighbours' coefficients as long as their data, so that the check of nb[j]
+        // covers kgc[j].
+        let kgc = if WITH_K { &kgc[..nb.len()] } else { kgc };
+        let mut n = 0;
         for row in rows {
             let q = [
                 pfi[0] - row.shf[0],
@@ -178,13 +181,21 @@ impl Lanes {
                 pfi[2] - row.shf[2],
             ];
             let m = filter(pf, row, q, thr, buf);
-            let need = (self.n + m).div_ceil(L);
+            let need = (n + m).div_ceil(L);
             if self.chunks.len() < need {
                 self.chunks.resize(need, Chunk::PAD);
             }
             if WITH_K && self.kchunks.len() < need {
                 self.kchunks.resize(need, KChunk::IDENTITY);
             }
+            // Local slices and count: through `self` they were reloaded at every write.
+            // Both slices are `need` long, so the check of chunks[c] covers kchunks[c].
+            let chunks = &mut self.chunks[..need];
+            let kchunks = if WITH_K {
+                &mut self.kchunks[..need]
+            } else {
+                &mut self.kchunks[..0]
+            };
             let sh = row.sh;
             for &j in &buf[..m] {
                 let j = j as usize;
@@ -195,13 +206,15 @@ impl Lanes {
                     (pi[1] - (pj[1] + sh[1])) as f32,
                     (pi[2] - (pj[2] + sh[2])) as f32,
                 ];
-                self.chunks[self.n / L].set(self.n % L, dx, &nb[j]);
+                let (c, t) = (n / L, n % L);
+                chunks[c].set(t, dx, &nb[j]);
                 if WITH_K {
-                    self.kchunks[self.n / L].set::<TWO_D>(self.n % L, &kgc[j]);
+                    kchunks[c].set::<TWO_D>(t, &kgc[j]);
                 }
-                self.n += 1;
+                n += 1;
             }
         }
+        self.n = n;
         let nc = self.n.div_ceil(L);
         if !self.n.is_multiple_of(L) {
             let last = &mut self.chunks[nc - 1];
