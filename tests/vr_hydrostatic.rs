@@ -26,7 +26,7 @@ fn refined_basin_is_hydrostatic() {
 /// 2.50% / 1.90% / 2.96%), rms speed ≤ 0.092 m/s, band drift 2.25 cm, fluid mass change
 /// −1.72e-3 (bound 1.71e-2).
 #[test]
-#[ignore = "acceptance run (about 5 minutes), and it fails since the conservative KGC pressure term (docs/kgc.md §8): pressure within 1.22 / 2.22 / 1.67% of rho0 g H (bound 4%), mass change -2.64e-3, but the band drifts 5.6 cm (bound 5 cm; 2.25 cm with the previous symmetric form); cargo test --release --test vr_hydrostatic -- --ignored"]
+#[ignore = "acceptance run (about 1.5 minutes alone), and it fails since the conservative KGC pressure term (docs/kgc.md §8): pressure within 1.21 / 2.37 / 1.68% of rho0 g H (bound 4%), mass change -2.70e-3, but the band drifts 5.43 cm (bound 5 cm; 5.6 cm with same-evaluation coefficients, 2.25 cm with the previous symmetric form); cargo test --release --test vr_hydrostatic -- --ignored"]
 fn refined_basin_with_kgc1_is_hydrostatic() {
     refined_basin(1);
 }

@@ -97,7 +97,7 @@ fn refined_piston_waves_follow_the_uniform_fine_run() {
 /// talk's VR + KGC wavemaker), against the same uniform fine run without it and with the same
 /// tolerances. `cargo test --release --test vr_waves -- --ignored --nocapture`.
 #[test]
-#[ignore = "fails: with -kgc:1 and the conservative pressure term (docs/kgc.md §8) the VR wave height at the gauge is 0.0493 m against the uniform fine run's 0.0569 m (13.4% low, tolerance 5%), T 4.95% off (tolerance 3%), 1 fluid particle excluded; with the previous symmetric form it was 10.5% high; the uniform fine run with -kgc:1 gives 0.0558 m (1.9% below its uncorrected run); about 2.5 minutes"]
+#[ignore = "fails: with -kgc:1 and the conservative pressure term (docs/kgc.md §8) the VR wave height at the gauge is 0.0530 m against the uniform fine run's 0.0569 m (6.8% low, tolerance 5%), T 3.8% off (tolerance 3%), 1 fluid particle excluded (with same-evaluation coefficients 13.4% low and 4.95%; with the previous symmetric form 10.5% high); about 2.5 minutes"]
 fn refined_piston_waves_with_kgc1_follow_the_uniform_fine_run() {
     compare_with_uniform_fine(&["-kgc:1"]);
 }

@@ -17,7 +17,11 @@ Usage: surge compat [--quick|--full] [--out DIR] [--shared DIR] [--work DIR] [--
   --shared DIR   folder with dsph_cases/ and validation/ (default: ../shared of the crate)
   --work DIR     scratch folder for the runs (default DIR/work, removed at the end unless --keep)
   --keep         keep every generated case and run output
-  --only PART    run only 'accuracy', 'stability', 'dropin' or one case by name";
+  --only PART    run only 'accuracy', 'stability', 'dropin' or one case by name
+
+Cases on request run only when named with --only, never in a whole tier (hours of CPU):
+  cavity400_talk  lid-driven cavity, Re 400, at the talk's dp 0.01 / 0.007 / 0.005 to 30 s
+                  (surge compat --full --only cavity400_talk)";
 
 pub fn run(argv: &[String]) -> Result<()> {
     let mut tier = Tier::Quick;
@@ -93,5 +97,21 @@ pub fn run(argv: &[String]) -> Result<()> {
             res.failures.len(),
             out.join("report.md").display()
         )))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn usage_names_every_case_on_request() {
+        for c in crate::compat::registry::accuracy_cases() {
+            if c.on_request {
+                assert!(
+                    super::USAGE.contains(c.name),
+                    "{} is not in the usage",
+                    c.name
+                );
+            }
+        }
     }
 }

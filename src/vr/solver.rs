@@ -56,6 +56,10 @@ struct Rates {
     ace: Vec<[f32; 3]>,
     ar: Vec<f32>,
     visc_dt: f32,
+    /// With KGC, every particle's blended coefficients at the state of this evaluation
+    /// (identity for the boundary), summed by the force loop over its pairs for the next
+    /// evaluation (docs/vr.md §8); empty without KGC.
+    kgc_next: Vec<Coeffs32>,
 }
 
 /// One Eulerian VR simulation (boundaries first, then fluid; the particle store of the
@@ -95,6 +99,11 @@ pub struct VrSim<D: Ddt, C: Correction = NoKgc> {
     /// The kernel-gradient correction, chosen once per run (docs/vr.md §8): with [`NoKgc`]
     /// the force loop is the uncorrected one.
     kgc: std::marker::PhantomData<C>,
+    /// With KGC, the coefficients of the previous evaluation, which this one uses (carried
+    /// as in the uniform solver, docs/kgc.md §8.3): one neighbour walk per evaluation
+    /// instead of two. Empty at the start (and without KGC): the evaluation then computes
+    /// them first.
+    kgc_lag: Vec<Coeffs32>,
 }
 
 /// One pair of the force loop (kept between the loops of a corrected particle).
@@ -204,6 +213,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             motion: None,
             damping: None,
             kgc: std::marker::PhantomData,
+            kgc_lag: Vec::new(),
         };
         s.update_resolution(0..np);
         for i in 0..np {
@@ -358,10 +368,14 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                 )
             })
             .collect();
-        // With KGC, every particle's blended coefficients first: the conservative pressure
-        // term of a pair needs those of both particles (docs/vr.md §8, src/kgc/pressure.rs).
-        let kgc: Vec<Coeffs32> = if C::ENABLED {
-            (0..np)
+        // With KGC, every particle's blended coefficients: the conservative pressure term of
+        // a pair needs those of both particles (docs/vr.md §8, src/kgc/pressure.rs). Those of
+        // the previous evaluation where it left them (docs/kgc.md §8.3), else a pass first.
+        let first;
+        let kgc: &[Coeffs32] = if !C::ENABLED || self.kgc_lag.len() == np {
+            &self.kgc_lag
+        } else {
+            first = (0..np)
                 .into_par_iter()
                 .map_init(Vec::<VrPair>::new, |pairs, i| {
                     if i < npb {
@@ -372,13 +386,12 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                     self.gather_pairs(i, g, &ranges, &order, c, pairs);
                     self.kgc_coeffs(i, pairs, &inv_rho)
                 })
-                .collect()
-        } else {
-            Vec::new()
+                .collect::<Vec<Coeffs32>>();
+            &first
         };
         // The pair constants that do not depend on h̄.
         let base = pair_base(&ph);
-        let res: Vec<([f32; 3], f32, f32)> = (0..np)
+        let res: Vec<([f32; 3], f32, f32, Coeffs32)> = (0..np)
             .into_par_iter()
             .map_init(Vec::<VrPair>::new, |pairs, i| {
                 let pi = self.p.pos[i];
@@ -390,6 +403,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                 let mut ar = 0.0f32;
                 let mut ar_ddt = 0.0f32;
                 let mut near_bound = false;
+                let mut next = Coeffs32::IDENTITY;
                 let mut visc_dt = 0.0f32;
                 let c = grid.coords(pi);
                 let g = &grids[reach_of(hi_).min(grids.len() - 1)];
@@ -507,6 +521,9 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                     for q in pairs.iter() {
                         body(q, k.weight(q.fr, q.w), true);
                     }
+                    // i's coefficients at this state, from the same pairs, for the next
+                    // evaluation.
+                    next = self.kgc_coeffs(i, pairs, &inv_rho);
                 } else {
                     for_neighbour_rows(g, &ranges, c, |rg, _shift| {
                         for &jj in &order[rg] {
@@ -519,18 +536,22 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                 if D::ENABLED && !(D::BOUND_CANCELS && near_bound) {
                     ar += ar_ddt;
                 }
-                (ace, ar, visc_dt)
+                (ace, ar, visc_dt, next)
             })
             .collect();
         let mut r = Rates {
             ace: Vec::with_capacity(np),
             ar: Vec::with_capacity(np),
             visc_dt: 0.0,
+            kgc_next: Vec::with_capacity(if C::ENABLED { np } else { 0 }),
         };
-        for (a, d, v) in res {
+        for (a, d, v, k) in res {
             r.ace.push(a);
             r.ar.push(d);
             r.visc_dt = r.visc_dt.max(v);
+            if C::ENABLED {
+                r.kgc_next.push(k);
+            }
         }
         r
     }
@@ -654,7 +675,8 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
         self.p.pos_m1.copy_from_slice(&self.p.pos);
         self.p.vel_m1.copy_from_slice(&self.p.vel);
         self.p.rhop_m1.copy_from_slice(&self.p.rhop);
-        let r1 = self.rates();
+        let mut r1 = self.rates();
+        self.kgc_lag = std::mem::take(&mut r1.kgc_next);
         let c1 = self.dt_of(&r1);
         let hf = half as f32;
         {
@@ -675,7 +697,8 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             }
         }
         self.update_resolution(npb..np);
-        let r2 = self.rates();
+        let mut r2 = self.rates();
+        self.kgc_lag = std::mem::take(&mut r2.kgc_next);
         let c2 = self.dt_of(&r2);
         let dtf = dt as f32;
         {
@@ -766,6 +789,9 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
         f(&mut self.grad_h, &keep);
         f(&mut self.grad_m, &keep);
         f(&mut self.coef, &keep);
+        if self.kgc_lag.len() == keep.len() {
+            f(&mut self.kgc_lag, &keep);
+        }
         self.motive.clear();
         self.motive.resize(self.p.len(), 0);
     }
