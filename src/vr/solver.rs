@@ -970,6 +970,15 @@ impl VrRun {
     /// A run of a generated case (tests, tools): every particle from the generation, the
     /// domain unbounded, no density limits.
     pub fn new(case: &crate::case::CaseDef, v: &super::generate::VrCase) -> Result<VrRun> {
+        let (st, cfg) = Self::start(case, v)?;
+        Self::build(st, &cfg)
+    }
+
+    /// The start of [`VrRun::new`] and its run options.
+    fn start(
+        case: &crate::case::CaseDef,
+        v: &super::generate::VrCase,
+    ) -> Result<(VrStart, RunConfig)> {
         let g = &v.generated;
         let c = &g.constants;
         let cfg = RunConfig::from_parameters(&case.parameters, c.cflnumber)?;
@@ -1018,7 +1027,7 @@ impl VrRun {
             dt_min: 0.0,
             coef_dt_min: case.parameters.coef_dt_min,
         };
-        Self::build(st, &cfg)
+        Ok((st, cfg))
     }
 
     /// The run with the DDT variant and the kernel-gradient correction of `cfg` (options
@@ -1099,6 +1108,49 @@ impl VrPhysics {
 mod tests {
     use super::wendland_pair;
     use crate::sph::kernel::{Kernel, Wendland};
+
+    /// The coefficients the force loop leaves for the next evaluation are those a pass before
+    /// the pair terms gives at the same state, bit for bit: an evaluation with carried
+    /// coefficients is the same-evaluation one with the field of the previous state, nothing
+    /// else (docs/vr.md §8.1 item 4). The refined basin at dp 2 with KGC 1 and 2, after 20
+    /// steps (velocities and densities no longer the initial ones).
+    #[test]
+    fn carried_coefficients_are_those_of_the_pass() {
+        use super::{VrRun, VrSim};
+        use crate::kgc::correction::{Correction, Kgc1, Kgc2};
+        use crate::sph::physics::Fourtakas;
+        fn check<C: Correction>(k: i32) {
+            let def = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("xml_cases/StillWaterVR2D_Def.xml");
+            let opts = crate::case::LoadOptions { dp: Some(2.0) };
+            let mut case = crate::case::CaseDef::load(&def, &opts).unwrap();
+            case.parameters.kgc = k;
+            let v = crate::vr::generate::generate_eulerian(&case).unwrap();
+            let (st, _) = VrRun::start(&case, &v).unwrap();
+            let mut sim = VrSim::<Fourtakas, C>::new(st, Fourtakas).unwrap();
+            for _ in 0..20 {
+                sim.advance().unwrap();
+            }
+            assert!(sim.p.vel.iter().any(|v| v[2] != 0.0), "kgc {k}: at rest");
+            // The pass at this state, then the same state with its result carried.
+            sim.kgc_lag.clear();
+            let pass = sim.rates();
+            assert_eq!(pass.kgc_next.len(), sim.p.len());
+            sim.kgc_lag = pass.kgc_next.clone();
+            let carried = sim.rates();
+            assert_eq!(carried.kgc_next, pass.kgc_next, "kgc {k}: coefficients");
+            assert_eq!(carried.ace, pass.ace, "kgc {k}: accelerations");
+            assert_eq!(carried.ar, pass.ar, "kgc {k}: density rates");
+            // And the field is not the identity (the test would not see a lag otherwise).
+            let npb = sim.p.npb;
+            assert!(
+                pass.kgc_next[npb..].iter().any(|c| c.a != [0.0; 3]),
+                "kgc {k}"
+            );
+        }
+        check::<Kgc1>(1);
+        check::<Kgc2>(2);
+    }
 
     #[test]
     fn pair_kernel_is_the_solver_kernel() {
