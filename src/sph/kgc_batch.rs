@@ -259,8 +259,9 @@ impl<
                 let vf = g.fac * inv_rho;
                 let vg = [vf * g.dx[0], vf * g.dx[1], vf * g.dx[2]];
                 s.add::<C, TWO_D>(t, g.w * inv_rho, vg, g.dx);
-                // The corrected terms, as the scalar path's `pairs`. In 2D the y parts are
-                // zero (∇W and ã have no y) and not evaluated: y is not gathered.
+                // The corrected terms, as the scalar path's `pairs`. In 2D the neighbour's
+                // y coefficients are not gathered and read as 0: they multiply ∇ʸW = 0 and
+                // W (with ãʸ = 0), so the term is unchanged.
                 let y = |v: &[[f32; L]; 3]| if TWO_D { 0.0 } else { v[1][t] };
                 let kj = Coeffs32 {
                     n: [kc.n[0][t], y(&kc.n), kc.n[2][t]],

@@ -94,7 +94,8 @@ impl KChunk {
     /// Sets lane t to `k`; `TWO_D` leaves y (not read in 2D, where ∇W and ã have no y).
     #[inline(always)]
     fn set<const TWO_D: bool>(&mut self, t: usize, k: &Coeffs32) {
-        // Written out: as a loop over d with the 2D skip, the gather cost 25% more (measured).
+        // Written out: as a loop over d with the 2D skip, the 2D dam break's KGC 1 step took
+        // 158.8 M instructions instead of 138.7 M (cachegrind, docs/kgc.md §10).
         self.n[0][t] = k.n[0];
         self.a[0][t] = k.a[0];
         if !TWO_D {
