@@ -25,7 +25,9 @@ use super::filters::Filters;
 use super::interp::NeighbourIndex;
 use super::part::{self, Snapshot};
 use super::partvtk::{Input, numbered};
-use super::toolio::{ensure_parent, mass_of, need_positive, part_files, pressures, with_ext};
+use super::toolio::{
+    ensure_parent, mass_of, need_positive, part_files, pressures, variable_resolution, with_ext,
+};
 use crate::error::{Error, Result};
 use crate::io::atomic::write_atomic_with;
 use crate::io::run_logs::fmt_e;
@@ -68,6 +70,15 @@ pub fn particle_forces(
     let c = &s.consts;
     need_positive(s, "H", c.h)?;
     need_positive(s, "Rhop0", c.rhop0)?;
+    if variable_resolution(s) {
+        // The pair term of a variable-resolution run needs h̄_aj and the grad-h part of the
+        // symmetric gradient, ∇h of the resolution map (docs/vr.md §2), which the Part file
+        // does not carry: refused rather than computed with one mass and one h.
+        return Err(Error::format(
+            &s.path,
+            "computeforces: the Part file has per-particle Mass/Hvar arrays (a variable-resolution run, docs/vr.md §5); forces from variable-resolution Part files are not supported",
+        ));
+    }
     let a = &s.arrays;
     let sel = filters.select(&a.idp, &a.pos, c.counts, info)?;
     if sel.is_empty() {

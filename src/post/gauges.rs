@@ -15,13 +15,13 @@
 //!
 //! `force` and `mesh` gauges are rejected with an error naming them; `savevtkpart` is
 //! accepted with a warning (gauge VTK files are not written; the CSV results do not change).
-use super::interp::{NeighbourIndex, kc_at, surface_position};
+use super::interp::{NeighbourIndex, PointKernel, kc_at, surface_position};
 use crate::case::expr::{parse_bool, parse_number};
 use crate::case::xml::Element;
 use crate::error::{Error, Result};
 use crate::io::atomic::write_atomic_with;
 use crate::io::run_logs::{fmt_f, fmt_g};
-use crate::sph::kernel::{Kernel, Wendland};
+use crate::sph::kernel::Wendland;
 use std::path::{Path, PathBuf};
 
 /// Constants of the run the gauges need.
@@ -94,7 +94,7 @@ pub struct GaugeSet {
     /// Output directory of the CSV files.
     pub dir: PathBuf,
     ctes: GaugeCtes,
-    kernel: Wendland,
+    kernel: PointKernel,
 }
 
 fn xyz(e: &Element) -> Result<[f64; 3]> {
@@ -301,7 +301,7 @@ impl GaugeSet {
                 last: None,
             });
         }
-        let kernel = Wendland::new(ctes.h as f32, ctes.data2d);
+        let kernel = PointKernel::One(Wendland::new(ctes.h as f32, ctes.data2d));
         Ok((
             GaugeSet {
                 gauges,
@@ -330,7 +330,7 @@ impl GaugeSet {
             .iter()
             .map(|&r| (c.mass_fluid / r as f64) as f32)
             .collect();
-        let k = self.kernel;
+        let k = &self.kernel;
         for g in &mut self.gauges {
             if !(t >= g.next_compute - 1e-12 && t <= g.compute.end + 1e-12) {
                 continue;
@@ -349,7 +349,7 @@ impl GaugeSet {
                         .map(|i| {
                             kc_at(
                                 &idx,
-                                &k,
+                                k,
                                 &vol,
                                 [0, 1, 2].map(|a| point0[a] + step[a] * i as f64),
                             )
@@ -362,7 +362,7 @@ impl GaugeSet {
                 GaugeKind::Velocity { point } => {
                     let mut v = [0.0f64; 3];
                     idx.for_each_within(*point, |j, r, _| {
-                        let w = k.w(r as f32) as f64 * vol[j] as f64;
+                        let w = k.w(j, r) * vol[j] as f64;
                         for a in 0..3 {
                             v[a] += w * vel[j][a] as f64;
                         }

@@ -105,7 +105,7 @@ pub struct PointSums {
     pub rhop: f64,
     /// Σ V_j W p_j.
     pub press: f64,
-    /// Neighbours found.
+    /// Neighbours found (with W > 0).
     pub n: u32,
 }
 
@@ -128,11 +128,71 @@ pub struct Field<'a> {
     pub press: &'a [f32],
 }
 
-/// Kernel sums at `p` with the Wendland kernel of smoothing length `h`.
-pub fn sums_at(idx: &NeighbourIndex, k: &Wendland, f: &Field, p: [f64; 3]) -> PointSums {
+/// The kernel each particle spreads around itself: one Wendland kernel of the file's h, or,
+/// with variable resolution (Part files with an `Hvar` array, docs/vr.md §5), each particle's
+/// own, `W(|P − r_j|, h_j)`: the scatter form, so that `Σ_j V_j W ≈ 1` inside the fluid
+/// wherever the resolution is uniform over the supports (the 0.4/0.5 free-surface limits and
+/// `kclimit` assume it). Indexed like the particle set of the [`NeighbourIndex`].
+#[derive(Debug, Clone)]
+pub enum PointKernel {
+    One(Wendland),
+    Each(Vec<Wendland>),
+}
+
+impl PointKernel {
+    /// One kernel per particle, of smoothing length `h[j]`.
+    pub fn each(h: &[f32], two_d: bool) -> PointKernel {
+        PointKernel::Each(h.iter().map(|&h| Wendland::new(h, two_d)).collect())
+    }
+
+    /// The largest support radius, 2h (2 h_max): the radius the index must be built with.
+    pub fn radius(&self) -> f64 {
+        2.0 * self.h_max()
+    }
+
+    /// The largest smoothing length (0 for an empty set).
+    pub fn h_max(&self) -> f64 {
+        match self {
+            PointKernel::One(k) => k.h as f64,
+            PointKernel::Each(v) => v.iter().map(|k| k.h as f64).fold(0.0, f64::max),
+        }
+    }
+
+    /// The smallest smoothing length (that of `One`; +∞ for an empty set).
+    pub fn h_min(&self) -> f64 {
+        match self {
+            PointKernel::One(k) => k.h as f64,
+            PointKernel::Each(v) => v.iter().map(|k| k.h as f64).fold(f64::INFINITY, f64::min),
+        }
+    }
+
+    /// W(r) of particle j (0 outside its own support 2h_j).
+    #[inline]
+    pub fn w(&self, j: usize, r: f64) -> f64 {
+        match self {
+            PointKernel::One(k) => k.w(r as f32) as f64,
+            PointKernel::Each(v) => {
+                let k = &v[j];
+                if r < 2.0 * k.h as f64 {
+                    k.w(r as f32) as f64
+                } else {
+                    0.0
+                }
+            }
+        }
+    }
+}
+
+/// Kernel sums at `p` with the particles' kernels `k`.
+pub fn sums_at(idx: &NeighbourIndex, k: &PointKernel, f: &Field, p: [f64; 3]) -> PointSums {
     let mut s = PointSums::default();
     idx.for_each_within(p, |j, r, _| {
-        let w = k.w(r as f32) as f64 * f.vol[j] as f64;
+        let w = k.w(j, r);
+        if w == 0.0 {
+            // Outside particle j's own support (variable resolution).
+            return;
+        }
+        let w = w * f.vol[j] as f64;
         s.kc += w;
         for a in 0..3 {
             s.vel[a] += w * f.vel[j][a] as f64;
@@ -145,9 +205,9 @@ pub fn sums_at(idx: &NeighbourIndex, k: &Wendland, f: &Field, p: [f64; 3]) -> Po
 }
 
 /// Σ_j V_j W(P − r_j) only (the "mass" of the free-surface search divided by the fluid mass).
-pub fn kc_at(idx: &NeighbourIndex, k: &Wendland, vol: &[f32], p: [f64; 3]) -> f64 {
+pub fn kc_at(idx: &NeighbourIndex, k: &PointKernel, vol: &[f32], p: [f64; 3]) -> f64 {
     let mut s = 0.0;
-    idx.for_each_within(p, |j, r, _| s += k.w(r as f32) as f64 * vol[j] as f64);
+    idx.for_each_within(p, |j, r, _| s += k.w(j, r) * vol[j] as f64);
     s
 }
 

@@ -4,7 +4,9 @@
 //! Field: on a regular grid of spacing `dp` (of the Part file) covering the selected particles
 //! (default `-onlytype:-all,+fluid`) plus 2h, the kernel sum of particle volumes
 //! `c(P) = Σ_j V_j W(P − r_j)`, `V_j = m_j/ρ_j` (Wendland kernel of the file's h; the `kcorr` of
-//! MeasureTool, [`super::interp`]). Inside the fluid c ≈ 1; at a flat free surface it falls
+//! MeasureTool, [`super::interp`]). With variable resolution (Part files with `Mass` and
+//! `Hvar`, docs/vr.md §5) each particle's own mass and h, and the grid spacing is the finest
+//! dp, `dp·h_min/H`. Inside the fluid c ≈ 1; at a flat free surface it falls
 //! through ½ where the particle volumes end, i.e. dp/2 above the top particle layer, which is
 //! where GenCase puts the surface of a filled box (the top of the fluid box). The surface is the
 //! contour c = ½ ([`ISO`]), by marching tetrahedra in 3D and marching triangles on the x–z plane
@@ -26,10 +28,9 @@ use super::interp::{self, Field, NeighbourIndex};
 use super::marching::{self, Grid, Mesh};
 use super::part::{self, Snapshot};
 use super::partvtk::{Input, numbered};
-use super::toolio::{ensure_parent, mass_of, need_positive, part_files, pressures};
+use super::toolio::{ensure_parent, need_positive, part_files, pressures, volumes_and_kernel};
 use super::vtkpoly::{self, CellKind, PData};
 use crate::error::{Error, Result};
-use crate::sph::kernel::Wendland;
 use rayon::prelude::*;
 use std::path::PathBuf;
 
@@ -161,10 +162,7 @@ pub fn field(s: &Snapshot, sel: &[u32]) -> Result<Grid> {
     need_positive(s, "H", c.h)?;
     let a = &s.arrays;
     let pos: Vec<[f64; 3]> = sel.iter().map(|&i| a.pos[i as usize]).collect();
-    let vol: Vec<f32> = sel
-        .iter()
-        .map(|&i| (mass_of(s, a.idp[i as usize]) / a.rhop[i as usize] as f64) as f32)
-        .collect();
+    let (vol, k) = volumes_and_kernel(s, sel)?;
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
     for p in &pos {
@@ -173,8 +171,14 @@ pub fn field(s: &Snapshot, sel: &[u32]) -> Result<Grid> {
             hi[q] = hi[q].max(p[q]);
         }
     }
-    let step = c.dp;
-    let pad = 2.0 * c.h + step;
+    // The grid spacing is the finest particle spacing: dp, or with variable resolution
+    // dp·h_min/H (the spacing scales with h, docs/vr.md §1); the pad the largest support.
+    let step = if k.h_min().is_finite() {
+        c.dp * (k.h_min() / c.h).min(1.0)
+    } else {
+        c.dp
+    };
+    let pad = k.radius() + step;
     let mut n = [1usize; 3];
     let mut origin = [0.0; 3];
     for q in 0..3 {
@@ -202,8 +206,7 @@ pub fn field(s: &Snapshot, sel: &[u32]) -> Result<Grid> {
             ),
         ));
     }
-    let idx = NeighbourIndex::new(&pos, 2.0 * c.h, c.data2d);
-    let k = Wendland::new(c.h as f32, c.data2d);
+    let idx = NeighbourIndex::new(&pos, k.radius(), c.data2d);
     let mut g = Grid {
         origin,
         step,
@@ -243,9 +246,9 @@ fn point_arrays(
     sel: &[u32],
     verts: &[[f64; 3]],
     vars: &[IsoVar],
-) -> Vec<(&'static str, PData)> {
+) -> Result<Vec<(&'static str, PData)>> {
     if vars.is_empty() {
-        return Vec::new();
+        return Ok(Vec::new());
     }
     let c = &s.consts;
     let a = &s.arrays;
@@ -254,12 +257,8 @@ fn point_arrays(
     let vel: Vec<[f32; 3]> = sel.iter().map(|&i| a.vel[i as usize]).collect();
     let rhop: Vec<f32> = sel.iter().map(|&i| a.rhop[i as usize]).collect();
     let press: Vec<f32> = sel.iter().map(|&i| press_all[i as usize]).collect();
-    let vol: Vec<f32> = sel
-        .iter()
-        .map(|&i| (mass_of(s, a.idp[i as usize]) / a.rhop[i as usize] as f64) as f32)
-        .collect();
-    let idx = NeighbourIndex::new(&pos, 2.0 * c.h, c.data2d);
-    let k = Wendland::new(c.h as f32, c.data2d);
+    let (vol, k) = volumes_and_kernel(s, sel)?;
+    let idx = NeighbourIndex::new(&pos, k.radius(), c.data2d);
     let f = Field {
         vol: &vol,
         vel: &vel,
@@ -331,7 +330,7 @@ fn point_arrays(
             )),
         }
     }
-    out
+    Ok(out)
 }
 
 /// Slices of a 3D surface: points, 2-point cells and the plane index of every cell.
@@ -382,7 +381,7 @@ pub fn run(o: &Options) -> Result<Vec<(u32, usize)>> {
                 CellKind::Polygons
             };
             if let Some(b) = &o.saveiso {
-                let pd = point_arrays(&s, &sel, &surf.mesh.vertices, &o.vars);
+                let pd = point_arrays(&s, &sel, &surf.mesh.vertices, &o.vars)?;
                 vtkpoly::write(
                     &numbered(b, s.part, "vtk"),
                     &surf.mesh.vertices,

@@ -3,7 +3,9 @@
 //! of vertical columns of points (`-elevation` / `-height`).
 //!
 //! Interpolation at P (Wendland kernel, h of the Part file, over the particles that pass the
-//! filters, usually `-onlytype:-all,+fluid`): `kcorr = Σ V_j W`, and
+//! filters, usually `-onlytype:-all,+fluid`; with variable resolution, Part files with `Mass`
+//! and `Hvar`, each particle's own mass and h, `W(|P − r_j|, h_j)`: docs/vr.md §5):
+//! `kcorr = Σ V_j W`, and
 //! `f(P) = Σ V_j W f_j / kcorr` when `kcorr ≥ kclimit` (default 0.5); below it the dummy value
 //! `kcdummy` (default 0) with `-kcusedummy:1` (the default), or the uncorrected `Σ V_j W f_j`
 //! with `-kcusedummy:0`.
@@ -21,12 +23,12 @@ use super::interp::{self, Field, NeighbourIndex};
 use super::part::{self, Snapshot};
 use super::partvtk::{Input, case_info, numbered};
 use super::points::PointsPos;
-use super::vars::{press_of, type_code};
+use super::toolio::volumes_and_kernel;
+use super::vars::press_of;
 use crate::error::{Error, Result};
 use crate::io::atomic::write_atomic_with;
 use crate::io::run_logs::fmt_e;
 use crate::io::vtk_legacy::{self, Field as VField, FieldData};
-use crate::sph::kernel::Wendland;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -202,20 +204,8 @@ pub fn measure(
         .iter()
         .map(|&r| press_of(r, c.b as f32, c.rhop0 as f32, c.gamma as f32))
         .collect();
-    let vol: Vec<f32> = sel
-        .iter()
-        .zip(&rhop)
-        .map(|(&i, &r)| {
-            let m = if type_code(a.idp[i as usize], c.counts) == 3 {
-                c.mass_fluid
-            } else {
-                c.mass_bound
-            };
-            m as f32 / r
-        })
-        .collect();
-    let idx = NeighbourIndex::new(&pos, 2.0 * c.h, c.data2d);
-    let k = Wendland::new(c.h as f32, c.data2d);
+    let (vol, k) = volumes_and_kernel(s, &sel)?;
+    let idx = NeighbourIndex::new(&pos, k.radius(), c.data2d);
     let f = Field {
         vol: &vol,
         vel: &vel,

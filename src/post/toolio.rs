@@ -2,10 +2,12 @@
 //! files of an invocation (`-dirdata` / `-filedata`, `-first`, `-last`), output folders and
 //! file names, and the per-particle mass and pressure of a snapshot (format spec §2.5, §5.5).
 use super::caseinfo::{CaseInfo, type_code};
+use super::interp::PointKernel;
 use super::part::Snapshot;
 use super::partvtk::{Input, case_info, select_parts};
-use super::vars::press_of;
+use super::vars::{per_particle, press_of};
 use crate::error::{Error, Result};
+use crate::sph::kernel::Wendland;
 use std::path::{Path, PathBuf};
 
 /// The case information and the Part files to process, in PART order.
@@ -64,6 +66,47 @@ pub fn mass_of(s: &Snapshot, idp: u32) -> f64 {
     } else {
         s.consts.mass_bound
     }
+}
+
+/// Whether the snapshot carries per-particle masses or smoothing lengths (`Mass`, `Hvar`: a
+/// variable-resolution run, docs/vr.md §5).
+pub fn variable_resolution(s: &Snapshot) -> bool {
+    s.extra("Mass").is_some() || s.extra("Hvar").is_some()
+}
+
+/// The volumes `V_j = m_j/ρ_j` and the kernels of the particles `sel` (indices into the
+/// snapshot), for kernel sums at points: each particle's `Mass` and `Hvar` where the file
+/// carries them (variable resolution, docs/vr.md §5), else the mass of its type and the file's
+/// `H`.
+pub fn volumes_and_kernel(s: &Snapshot, sel: &[u32]) -> Result<(Vec<f32>, PointKernel)> {
+    let a = &s.arrays;
+    let mass = per_particle(s, "Mass")?;
+    let vol = sel
+        .iter()
+        .map(|&i| {
+            let i = i as usize;
+            let m = mass.map_or_else(|| mass_of(s, a.idp[i]), |m| m[i] as f64);
+            (m / a.rhop[i] as f64) as f32
+        })
+        .collect();
+    let two_d = s.consts.data2d;
+    let k = match per_particle(s, "Hvar")? {
+        Some(h) => {
+            let hs: Vec<f32> = sel.iter().map(|&i| h[i as usize]).collect();
+            if let Some(bad) = hs.iter().find(|h| !(**h > 0.0 && h.is_finite())) {
+                return Err(Error::format(
+                    &s.path,
+                    format!("array Hvar holds {bad}: smoothing lengths must be positive"),
+                ));
+            }
+            PointKernel::each(&hs, two_d)
+        }
+        None => {
+            need_positive(s, "H", s.consts.h)?;
+            PointKernel::One(Wendland::new(s.consts.h as f32, two_d))
+        }
+    };
+    Ok((vol, k))
 }
 
 /// Tait pressure of every particle with the f32 constants of the file (§5.5).

@@ -210,7 +210,7 @@ fn mass_of(s: &Snapshot, idp: u32) -> f32 {
 }
 
 /// A per-particle float array of the file (variable resolution: `Mass`, `Hvar`).
-fn per_particle<'a>(s: &'a Snapshot, name: &str) -> Result<Option<&'a [f32]>> {
+pub(crate) fn per_particle<'a>(s: &'a Snapshot, name: &str) -> Result<Option<&'a [f32]>> {
     match s.extra(name) {
         None => Ok(None),
         Some(ArrayData::Float(v)) if v.len() == s.len() => Ok(Some(v)),
