@@ -1152,6 +1152,73 @@ mod tests {
         check::<Kgc2>(2);
     }
 
+    /// The hydrostatic residual of the generated distribution (docs/vr.md §7.1): at t = 0 the
+    /// water of compat's refined flat tank (compat/cases/PistonTankVR2D_Def.xml, coarse dp
+    /// 0.05 m, the paddle at rest at t = 0, so a fixed wall here) is hydrostatic, so the pressure acceleration plus
+    /// gravity should vanish. Over interior particles (1 < x < 3 m and z 0.14-0.42 m: under
+    /// the refined surface, across the band; and the same depths at 6 < x < 9 m, the uniform
+    /// coarse water past the band) it does not, and most of what is left is the band's: this
+    /// test measures it and bounds the present state, to be tightened when the band is
+    /// relaxed (§7.1's packing: 0.44 / 1.16 m/s² offline).
+    #[test]
+    fn hydrostatic_residual_of_the_generated_band() {
+        use super::{VrRun, VrSim};
+        use crate::kgc::correction::NoKgc;
+        use crate::sph::physics::Fourtakas;
+        // The piston at rest at t = 0 is a fixed wall: the case without its <motion>.
+        let text = std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("compat/cases/PistonTankVR2D_Def.xml"),
+        )
+        .unwrap();
+        let (a, b) = (
+            text.find("<motion>").unwrap(),
+            text.find("</motion>").unwrap(),
+        );
+        let tmp = tempfile::tempdir().unwrap();
+        let def = tmp.path().join("Still_Def.xml");
+        std::fs::write(&def, format!("{}{}", &text[..a], &text[b + 9..])).unwrap();
+        let opts = crate::case::LoadOptions { dp: Some(0.05) };
+        let case = crate::case::CaseDef::load(&def, &opts).unwrap();
+        let v = crate::vr::generate::generate_eulerian(&case).unwrap();
+        let (st, _) = VrRun::start(&case, &v).unwrap();
+        let sim = VrSim::<Fourtakas, NoKgc>::new(st, Fourtakas).unwrap();
+        let r = sim.rates();
+        let g = sim.phys.gravity;
+        let stats = |x0: f64, x1: f64| -> (f64, f64, usize) {
+            let (mut s2, mut max, mut n) = (0.0f64, 0.0f64, 0usize);
+            for i in sim.p.npb..sim.p.len() {
+                let p = sim.p.pos[i];
+                if p[0] > x0 && p[0] < x1 && p[2] > 0.14 && p[2] < 0.42 {
+                    let a: f64 = (0..3)
+                        .map(|k| ((r.ace[i][k] + g[k]) as f64).powi(2))
+                        .sum::<f64>()
+                        .sqrt();
+                    s2 += a * a;
+                    max = max.max(a);
+                    n += 1;
+                }
+            }
+            ((s2 / n as f64).sqrt(), max, n)
+        };
+        let band = stats(1.0, 3.0);
+        let uniform = stats(6.0, 9.0);
+        eprintln!("residual |dv/dt| band (rms, max, n) {band:?}, uniform coarse {uniform:?}");
+        // The uniform coarse water is GenCase's lattice with the hydrostatic densities: its
+        // residual is the lattice's discretisation error of the pressure gradient (measured
+        // rms 0.17, max 0.35 m/s²; bounded at about 3x, since it is the reference, not the
+        // subject).
+        assert!(uniform.2 > 100 && band.2 > 400, "{band:?} {uniform:?}");
+        assert!(
+            uniform.0 < 0.5 && uniform.1 < 1.0,
+            "uniform water: {uniform:?}"
+        );
+        // The band: measured rms 1.88, max 5.37 m/s² (11x the uniform water's rms; docs/vr.md
+        // §7.1); bounds about 10% above, so that a change making it worse fails. The target
+        // is the uniform water's.
+        assert!(band.0 < 2.1 && band.1 < 6.0, "band: {band:?}");
+    }
+
     #[test]
     fn pair_kernel_is_the_solver_kernel() {
         // The per-pair kernel equals `sph::kernel::Wendland` (f32 rounding: 1e-5 relative of
