@@ -28,21 +28,23 @@ fn regions_follow_the_map() {
         .find(|b| b.kind == BlockKind::Fluid)
         .unwrap();
     let fluid = &g.pos[fl.begin as usize..];
-    let coarse: Vec<_> = fluid.iter().filter(|p| p[0] < 18.0).collect();
-    let fine: Vec<_> = fluid.iter().filter(|p| p[0] > 20.2).collect();
-    // Coarse region: GenCase's dp 0.5 lattice x 0.5..17.5, z 0.5..15 (30 rows).
+    // Farther than the kernel support 2h_max = 1.41 m from the band (18.59 < x < 20), where
+    // the relaxation of src/vr/relax.rs moves nothing, the regions are GenCase's lattices.
+    let coarse: Vec<_> = fluid.iter().filter(|p| p[0] < 17.1).collect();
+    let fine: Vec<_> = fluid.iter().filter(|p| p[0] > 21.5).collect();
+    // Coarse region: GenCase's dp 0.5 lattice x 0.5..17, z 0.5..15 (30 rows).
     assert!(
         coarse
             .iter()
             .all(|p| on_lattice(p[0], 0.5) && on_lattice(p[2], 0.5))
     );
-    assert_eq!(coarse.len(), 35 * 30);
-    // Fine region: the dp 0.25 lattice, x 20.25..29.75 (39 columns) and z 0.25..15 (60 rows).
+    assert_eq!(coarse.len(), 34 * 30);
+    // Fine region: the dp 0.25 lattice, x 21.75..29.75 (33 columns) and z 0.25..15 (60 rows).
     assert!(
         fine.iter()
             .all(|p| on_lattice(p[0], 0.25) && on_lattice(p[2], 0.25))
     );
-    assert_eq!(fine.len(), 39 * 60);
+    assert_eq!(fine.len(), 33 * 60);
     // h is the map's everywhere; the mass is the map's wherever the kernel support (2h_max =
     // 1.41 m) sees a uniform map, and calibrated (docs/vr.md §4.1) inside the band.
     let (mut cmin, mut cmax) = (f64::INFINITY, 0.0f64);
@@ -60,12 +62,17 @@ fn regions_follow_the_map() {
     eprintln!("mass calibration in the band: m/m(x) in [{cmin:.3}, {cmax:.3}]");
     assert!(cmin > 0.25 && cmax < 2.0, "calibration out of range");
     assert_eq!(v.mass[fl.begin as usize], 250.0, "rho0 dp^2 at dp 0.5");
-    // Every particle is a node of the finest lattice (0.25), none twice.
-    assert!(
-        fluid
-            .iter()
-            .all(|p| on_lattice(p[0], 0.25) && on_lattice(p[2], 0.25))
-    );
+    // Every particle the relaxation left is a node of the finest lattice (0.25), none twice;
+    // the moved ones are within a fraction of their dp of one.
+    let r = v.relaxed;
+    eprintln!("relaxation: {r:?}");
+    assert!(r.moved > 100, "{r:?}");
+    assert!(r.max_shift_dp < 0.5, "{r:?}");
+    let off = fluid
+        .iter()
+        .filter(|p| !(on_lattice(p[0], 0.25) && on_lattice(p[2], 0.25)))
+        .count();
+    assert!(off <= r.moved, "{off} off the lattice, {r:?}");
     let mut keys: Vec<_> = fluid
         .iter()
         .map(|p| ((p[0] * 4.0).round() as i64, (p[2] * 4.0).round() as i64))

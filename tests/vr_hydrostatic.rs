@@ -11,9 +11,11 @@ use surge::case::{CaseDef, LoadOptions};
 use surge::vr::generate::generate_eulerian;
 use surge::vr::solver::VrRun;
 
-/// Measured (release, shared 2-core box, 461 s): worst pressure error 2.50% / 1.90% / 2.96% of
-/// rho0 g H at the coarse / transition / fine sections, rms speed ≤ 0.121 m/s, mean x drift of
-/// the band particles 2.85 cm (0.11 fine spacings), fluid mass change −2.2e-3.
+/// Measured with the band's relaxation (src/vr/relax.rs; release, 2-core VM, 189 s for the two
+/// tests in parallel): worst pressure error 2.45% / 3.56% / 2.95% of rho0 g H at the coarse /
+/// transition / fine sections, rms speed ≤ 0.120 m/s, mean x drift of the band particles
+/// 3.23 cm (0.13 fine spacings), fluid mass change −1.62e-3 (before the relaxation: 2.50% /
+/// 1.90% / 2.96%, 2.85 cm, −2.2e-3).
 #[test]
 #[ignore = "acceptance run, about 8 minutes in release on the shared CI box: cargo test --release --test vr_hydrostatic -- --ignored"]
 fn refined_basin_is_hydrostatic() {
@@ -21,12 +23,12 @@ fn refined_basin_is_hydrostatic() {
 }
 
 /// The same with the kernel-gradient correction of order 1 (docs/vr.md §8; issue 7: "with and
-/// without KGC"), the same tolerances. Measured (release, shared 2-core box, 172 s; VR alone
-/// 199 s the run before it): worst pressure error 1.52% / 1.47% / 1.73% of rho0 g H (VR alone
-/// 2.50% / 1.90% / 2.96%), rms speed ≤ 0.092 m/s, band drift 2.25 cm, fluid mass change
-/// −1.72e-3 (bound 1.71e-2).
+/// without KGC"), the same tolerances. Measured with the band's relaxation (src/vr/relax.rs;
+/// the run above, in parallel): worst pressure error 1.30% / 3.04% / 1.68% of rho0 g H, rms
+/// speed ≤ 0.208 m/s, band drift 1.52 cm, fluid mass change −1.53e-3. Without the relaxation
+/// the band drifted 5.43 cm, beyond the 5 cm bound (docs/vr.md §8.3).
 #[test]
-#[ignore = "acceptance run (about 1.5 minutes alone), and it fails since the conservative KGC pressure term (docs/kgc.md §8): pressure within 1.21 / 2.37 / 1.68% of rho0 g H (bound 4%), mass change -2.70e-3, but the band drifts 5.43 cm (bound 5 cm; 5.6 cm with same-evaluation coefficients, 2.25 cm with the previous symmetric form); cargo test --release --test vr_hydrostatic -- --ignored"]
+#[ignore = "acceptance run, about 3 minutes in release on the 2-core VM: cargo test --release --test vr_hydrostatic -- --ignored"]
 fn refined_basin_with_kgc1_is_hydrostatic() {
     refined_basin(1);
 }

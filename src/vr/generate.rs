@@ -12,6 +12,8 @@
 //! Every kept particle gets m(x) and h(x) of the map (stored as the `Mass` and `Hvar` arrays,
 //! format spec §2.4: the names DualSPHysics uses for per-particle mass and h in its splitting
 //! mode; any other loader ignores unknown arrays, §1.7) and the case's hydrostatic density.
+//! The masses of the band are calibrated to the summation density, then the band's interior
+//! particles are relaxed into equilibrium of the solver's gradient ([`super::relax`]).
 //! The case values (Dp, H, MassFluid, …) are those of the coarsest level, so that a standard
 //! loader reads a valid case.
 use super::map::ResolutionMap;
@@ -71,6 +73,8 @@ pub struct VrCase {
     /// Per-particle mass and smoothing length (array order = id order).
     pub mass: Vec<f32>,
     pub hvar: Vec<f32>,
+    /// What the relaxation of the band did (src/vr/relax.rs).
+    pub relaxed: super::relax::Relaxed,
 }
 
 /// Generates the case (see the module comment). `case` must have an active `<vres>`.
@@ -159,6 +163,26 @@ pub fn generate_eulerian(case: &CaseDef) -> Result<VrCase> {
         .find(|b| b.kind == BlockKind::Fluid)
         .map(|b| b.begin as usize)
         .unwrap_or(np);
+    let (mut mass, mut hvar): (Vec<f64>, Vec<f32>) = kept
+        .iter()
+        .map(|&p| {
+            let r = map.at(p);
+            (r.mass, r.h as f32)
+        })
+        .unzip();
+    let gamma = lattice_sum(map.h_over_dp, two_d);
+    calibrate_masses(
+        &kept,
+        &hvar,
+        &mut mass,
+        fluid_begin,
+        two_d,
+        map.h_max(),
+        map.rhop0 * gamma,
+    );
+    // The band's particles moved into equilibrium (src/vr/relax.rs, docs/vr.md §4.1).
+    let relaxed =
+        super::relax::relax_band(&mut kept, &mut hvar, &mut mass, fluid_begin, &map, gamma);
     let mut warnings = cand.warnings.clone();
     let c = &case.constants;
     let constants = Constants::compute(
@@ -203,23 +227,6 @@ pub fn generate_eulerian(case: &CaseDef) -> Result<VrCase> {
             pos_max[a] = pos_max[a].max(p[a]);
         }
     }
-    let (mut mass, hvar): (Vec<f64>, Vec<f32>) = kept
-        .iter()
-        .map(|&p| {
-            let r = map.at(p);
-            (r.mass, r.h as f32)
-        })
-        .unzip();
-    calibrate_masses(
-        &kept,
-        &hvar,
-        &mut mass,
-        fluid_begin,
-        two_d,
-        map.h_max(),
-        map.h_over_dp,
-        map.rhop0,
-    );
     let mass: Vec<f32> = mass.into_iter().map(|m| m as f32).collect();
     let generated = Generated {
         lattice: cand.lattice.clone(),
@@ -241,7 +248,27 @@ pub fn generate_eulerian(case: &CaseDef) -> Result<VrCase> {
         map,
         mass,
         hvar,
+        relaxed,
     })
+}
+
+/// Lattice sum Γ = Σ_k W(|k|, h/dp) of a uniform lattice (dp = 1): the same for every level.
+pub fn lattice_sum(h_over_dp: f64, two_d: bool) -> f64 {
+    use crate::sph::kernel::{Kernel, Wendland};
+    let k = Wendland::new(h_over_dp as f32, two_d);
+    let n = (2.0 * h_over_dp).ceil() as i64 + 1;
+    let mut g = 0.0;
+    for a in -n..=n {
+        for b in if two_d { 0..=0 } else { -n..=n } {
+            for c in -n..=n {
+                let r = ((a * a + b * b + c * c) as f64).sqrt();
+                if r < 2.0 * h_over_dp {
+                    g += k.w(r as f32) as f64;
+                }
+            }
+        }
+    }
+    g
 }
 
 /// Jacobi sweeps of the mass calibration.
@@ -263,8 +290,7 @@ fn calibrate_masses(
     fluid_begin: usize,
     two_d: bool,
     h_max: f64,
-    h_over_dp: f64,
-    rhop0: f64,
+    target: f64,
 ) {
     use crate::sph::cells::{CellGrid, CellRanges, for_neighbour_rows};
     use crate::sph::kernel::{Kernel, Wendland};
@@ -286,24 +312,6 @@ fn calibrate_masses(
         .collect();
     let mut order = Vec::new();
     let ranges = CellRanges::build(&keys, grid.count(), 0, &mut order);
-    // Lattice sum Γ = Σ_k W(|k|, h/dp) (dp = 1): the same for every level.
-    let gamma = {
-        let k = Wendland::new(h_over_dp as f32, two_d);
-        let n = (2.0 * h_over_dp).ceil() as i64 + 1;
-        let mut g = 0.0;
-        for a in -n..=n {
-            for b in if two_d { 0..=0 } else { -n..=n } {
-                for c in -n..=n {
-                    let r = ((a * a + b * b + c * c) as f64).sqrt();
-                    if r < 2.0 * h_over_dp {
-                        g += k.w(r as f32) as f64;
-                    }
-                }
-            }
-        }
-        g
-    };
-    let target = rhop0 * gamma;
     let sum_w = |i: usize, m: &[f64]| -> f64 {
         let p = pos[i];
         let mut s = 0.0;

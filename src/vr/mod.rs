@@ -3,6 +3,7 @@
 //! * [`map`]: the resolution map h(x), m(x), dp(x) from `<vres><bufferbox>`.
 //! * [`generate`]: one case whose particles follow the map (spacing, mass and h), with the
 //!   per-particle `Mass` and `Hvar` arrays in Case.bi4.
+//! * [`relax`]: the packing of the transition band that puts its particles in equilibrium.
 //! * [`solver`]: the integrator (grad-h kernel term, mass sources, DBC, Symplectic).
 //! * [`stepper`]: the integrator behind the `sph::Stepper` interface that `surge run` drives.
 //! * [`load`]: the map and masses of a case loaded by `surge run` (Case.bi4 or a restart PART).
@@ -10,6 +11,7 @@
 pub mod generate;
 pub mod load;
 pub mod map;
+pub mod relax;
 pub mod solver;
 pub mod stepper;
 pub mod zones;

@@ -856,7 +856,7 @@ fn pair_base(ph: &VrPhysics) -> PairConsts {
 /// `sph::kernel::Wendland`), with one division: W, fac = (∂W/∂r)/r and
 /// ∂W/∂h = −(d W + r ∂W/∂r)/h (docs/vr.md §2).
 #[inline(always)]
-fn wendland_pair(r: f32, r2: f32, hb: f32, two_d: bool) -> (f32, f32, f32) {
+pub(crate) fn wendland_pair(r: f32, r2: f32, hb: f32, two_d: bool) -> (f32, f32, f32) {
     let inv_h = 1.0 / hb;
     let ih2 = inv_h * inv_h;
     let (aw, bw, dim) = if two_d {
@@ -1158,8 +1158,8 @@ mod tests {
     /// gravity should vanish. Over interior particles (1 < x < 3 m and z 0.14-0.42 m: under
     /// the refined surface, across the band; and the same depths at 6 < x < 9 m, the uniform
     /// coarse water past the band) it does not, and most of what is left is the band's: this
-    /// test measures it and bounds the present state, to be tightened when the band is
-    /// relaxed (§7.1's packing: 0.44 / 1.16 m/s² offline).
+    /// test measures it with the solver's own evaluation and bounds it. Before the band's
+    /// relaxation (src/vr/relax.rs, docs/vr.md §4.1 item 1b) it was rms 1.88, max 5.37 m/s².
     #[test]
     fn hydrostatic_residual_of_the_generated_band() {
         use super::{VrRun, VrSim};
@@ -1203,7 +1203,10 @@ mod tests {
         };
         let band = stats(1.0, 3.0);
         let uniform = stats(6.0, 9.0);
-        eprintln!("residual |dv/dt| band (rms, max, n) {band:?}, uniform coarse {uniform:?}");
+        eprintln!(
+            "residual |dv/dt| band (rms, max, n) {band:?}, uniform coarse {uniform:?}; relaxation {:?}",
+            v.relaxed
+        );
         // The uniform coarse water is GenCase's lattice with the hydrostatic densities: its
         // residual is the lattice's discretisation error of the pressure gradient (measured
         // rms 0.17, max 0.35 m/s²; bounded at about 3x, since it is the reference, not the
@@ -1213,10 +1216,13 @@ mod tests {
             uniform.0 < 0.5 && uniform.1 < 1.0,
             "uniform water: {uniform:?}"
         );
-        // The band: measured rms 1.88, max 5.37 m/s² (11x the uniform water's rms; docs/vr.md
-        // §7.1); bounds about 10% above, so that a change making it worse fails. The target
-        // is the uniform water's.
-        assert!(band.0 < 2.1 && band.1 < 6.0, "band: {band:?}");
+        // The band: measured rms 0.456, max 1.12 m/s² with the relaxation (2.7x the uniform
+        // water's rms; 1.88 / 5.37 without it, docs/vr.md §7.1); bounds about 10% above, so
+        // that a change making it worse fails. The target is the uniform water's.
+        assert!(band.0 < 0.5 && band.1 < 1.25, "band: {band:?}");
+        // The relaxation moved the band and reduced its gradient moment.
+        let r = v.relaxed;
+        assert!(r.moved > 500 && r.after < 0.25 * r.before, "{r:?}");
     }
 
     #[test]
