@@ -194,7 +194,7 @@ fn refined_basin_with_kgc1_is_hydrostatic() {
 }
 
 #[test]
-#[ignore = "fails: with KGC 2 and the conservative pressure term (docs/kgc.md §8) the refined basin at dp 1 is stable (none of 945 fluid particles excluded, rms speed at most 0.46 m/s) but not within the bounds: with the carried coefficients the transition section is 7.47% of rho0 g H off (coarse 0.75%, fine 1.54%; bound 6%), band drift 0.18 m (bound 0.2); with same-evaluation coefficients 4.55% but drift 0.21 m; rounding-level changes move it between these (docs/vr.md §8.3); with the previous symmetric form it blew up from 0.4 s"]
+#[ignore = "fails: with KGC 2 the refined basin at dp 1 is stable (none of 945 fluid particles excluded, rms speed at most 0.48 m/s) but not within the bounds: with the band relaxation of src/vr/relax.rs the transition section is 11.5% of rho0 g H off (coarse 2.13%, fine 1.60%; bound 6%), band drift 0.16 m (bound 0.2); before it 7.47% and 0.18 m with the carried coefficients, 4.55% and 0.21 m with same-evaluation ones: rounding-level changes of the state move it between these (docs/vr.md §8.3); with the previous symmetric pressure form it blew up from 0.4 s"]
 fn refined_basin_with_kgc2_is_hydrostatic() {
     let b = basin(2);
     check(2, &b);
