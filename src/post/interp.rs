@@ -3,7 +3,7 @@
 //! Shepard-normalised interpolation `f(P) = Σ_j V_j W(P−r_j) f_j / Σ_j V_j W(P−r_j)` with
 //! `V_j = m_j/ρ_j` (the kernel correction of MeasureTool; `Σ V W` is its `kcorr`), and the
 //! free-surface search along a line of points (formulation spec §11, the `swl` gauge rule).
-use crate::sph::cells::{CellGrid, CellRanges, for_neighbour_rows};
+use crate::sph::cells::{CellGrid, CellList, CellRanges, for_neighbour_rows};
 use crate::sph::kernel::{Kernel, Wendland};
 
 /// Particles sorted by 2h cell, for neighbour queries around arbitrary points.
@@ -23,30 +23,16 @@ impl NeighbourIndex {
     /// Index of `pos` for queries of radius `radius` (2h). In 2D the y coordinate is ignored
     /// (every particle and point lies in the plane, format spec §2.7).
     pub fn new(pos: &[[f64; 3]], radius: f64, two_d: bool) -> NeighbourIndex {
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        for p in pos {
-            for a in 0..3 {
-                lo[a] = lo[a].min(p[a]);
-                hi[a] = hi[a].max(p[a]);
-            }
-        }
-        if pos.is_empty() {
-            lo = [0.0; 3];
-            hi = [0.0; 3];
-        }
-        let grid = CellGrid::new(lo, hi, radius, two_d, 1);
-        let keys: Vec<u32> = pos
-            .iter()
-            .map(|&p| grid.key(grid.coords(p)) as u32)
-            .collect();
-        let mut perm = Vec::new();
-        let ranges = CellRanges::build(&keys, grid.count(), 0, &mut perm);
-        let sorted = perm.iter().map(|&i| pos[i as usize]).collect();
+        let CellList {
+            grid,
+            ranges,
+            order,
+        } = CellList::new(pos, radius, two_d);
+        let sorted = order.iter().map(|&i| pos[i as usize]).collect();
         NeighbourIndex {
             grid,
             ranges,
-            order: perm,
+            order,
             pos: sorted,
             two_d,
             radius,

@@ -191,6 +191,58 @@ impl CellRanges {
     }
 }
 
+/// A cell list over a set of positions for searches of one radius (cells of that size,
+/// searched one cell each way): the grid over their bounding box (the origin for an empty
+/// set), the ranges of each cell and the permutation (`order[k]`: the input index of the k-th
+/// particle in cell order). For the generation and post-processing passes; the solver keeps
+/// its particles sorted instead.
+#[derive(Debug, Clone)]
+pub struct CellList {
+    pub grid: CellGrid,
+    pub ranges: CellRanges,
+    pub order: Vec<u32>,
+}
+
+impl CellList {
+    pub fn new(pos: &[[f64; 3]], radius: f64, two_d: bool) -> CellList {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for p in pos {
+            for a in 0..3 {
+                lo[a] = lo[a].min(p[a]);
+                hi[a] = hi[a].max(p[a]);
+            }
+        }
+        if pos.is_empty() {
+            lo = [0.0; 3];
+            hi = [0.0; 3];
+        }
+        let grid = CellGrid::new(lo, hi, radius, two_d, 1);
+        let keys: Vec<u32> = pos
+            .iter()
+            .map(|&p| grid.key(grid.coords(p)) as u32)
+            .collect();
+        let mut order = Vec::new();
+        let ranges = CellRanges::build(&keys, grid.count(), 0, &mut order);
+        CellList {
+            grid,
+            ranges,
+            order,
+        }
+    }
+
+    /// Calls `f(j)` (input index) for every particle in the cells around `p`: a superset of
+    /// those within the radius.
+    #[inline]
+    pub fn around(&self, p: [f64; 3], mut f: impl FnMut(usize)) {
+        for_neighbour_rows(&self.grid, &self.ranges, self.grid.coords(p), |rg, _| {
+            for &j in &self.order[rg] {
+                f(j as usize);
+            }
+        });
+    }
+}
+
 /// Calls `f(range, shift)` for the rows of neighbour cells around cell `c` (2·reach+1 x-cells
 /// per row, (2·reach+1)² rows in 3D, 2·reach+1 in 2D), clipped to the grid or wrapped on
 /// periodic axes. `shift` is added to the positions of the particles of the range to get their

@@ -292,26 +292,16 @@ fn calibrate_masses(
     h_max: f64,
     target: f64,
 ) {
-    use crate::sph::cells::{CellGrid, CellRanges, for_neighbour_rows};
+    use crate::sph::cells::{CellList, for_neighbour_rows};
     use crate::sph::kernel::{Kernel, Wendland};
     if pos.is_empty() {
         return;
     }
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in pos {
-        for a in 0..3 {
-            lo[a] = lo[a].min(p[a]);
-            hi[a] = hi[a].max(p[a]);
-        }
-    }
-    let grid = CellGrid::new(lo, hi, 2.0 * h_max, two_d, 1);
-    let keys: Vec<u32> = pos
-        .iter()
-        .map(|&p| grid.key(grid.coords(p)) as u32)
-        .collect();
-    let mut order = Vec::new();
-    let ranges = CellRanges::build(&keys, grid.count(), 0, &mut order);
+    let CellList {
+        grid,
+        ranges,
+        order,
+    } = CellList::new(pos, 2.0 * h_max, two_d);
     let sum_w = |i: usize, m: &[f64]| -> f64 {
         let p = pos[i];
         let mut s = 0.0;

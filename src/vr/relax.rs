@@ -23,7 +23,7 @@
 //! (§3.2), and re-calibrating brings the force error back (docs/vr.md §7.1).
 use super::map::ResolutionMap;
 use super::solver::wendland_pair;
-use crate::sph::cells::{CellGrid, CellRanges, for_neighbour_rows};
+use crate::sph::cells::CellList as Cells;
 use rayon::prelude::*;
 
 /// Packing iterations.
@@ -32,47 +32,6 @@ pub const RELAX_ITERS: usize = 30;
 pub const RELAX_BETA: f64 = 0.1;
 /// A particle with a kernel sum below this fraction of the lattice sum has a truncated support.
 const COMPLETE: f64 = 0.98;
-
-/// The cell list of `pos` for searches of radius `radius`.
-struct Cells {
-    grid: CellGrid,
-    ranges: CellRanges,
-    order: Vec<u32>,
-}
-
-impl Cells {
-    fn new(pos: &[[f64; 3]], radius: f64, two_d: bool) -> Cells {
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        for p in pos {
-            for a in 0..3 {
-                lo[a] = lo[a].min(p[a]);
-                hi[a] = hi[a].max(p[a]);
-            }
-        }
-        let grid = CellGrid::new(lo, hi, radius, two_d, 1);
-        let keys: Vec<u32> = pos
-            .iter()
-            .map(|&p| grid.key(grid.coords(p)) as u32)
-            .collect();
-        let mut order = Vec::new();
-        let ranges = CellRanges::build(&keys, grid.count(), 0, &mut order);
-        Cells {
-            grid,
-            ranges,
-            order,
-        }
-    }
-
-    /// Calls `f(j)` for every particle in the cells around `p`.
-    fn around(&self, p: [f64; 3], mut f: impl FnMut(usize)) {
-        for_neighbour_rows(&self.grid, &self.ranges, self.grid.coords(p), |rg, _| {
-            for &j in &self.order[rg] {
-                f(j as usize);
-            }
-        });
-    }
-}
 
 /// What the packing did (for the generation log and the tests).
 #[derive(Debug, Clone, Copy, PartialEq)]
