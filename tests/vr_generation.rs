@@ -64,6 +64,10 @@ fn regions_follow_the_map() {
     assert_eq!(v.mass[fl.begin as usize], 250.0, "rho0 dp^2 at dp 0.5");
     // Every particle the relaxation left is a node of the finest lattice (0.25), none twice;
     // the moved ones are within a fraction of their dp of one.
+    // The relaxation (docs/vr.md §4.1 item 1b) acts on the band's interior: at this dp 342
+    // particles (measured), so more than 100; it is a local adjustment, 0.10 dp at most
+    // (measured; its cap allows 3 dp over 30 steps), so below half a dp every moved particle
+    // stays nearest its lattice node and none can coincide with another.
     let r = v.relaxed;
     eprintln!("relaxation: {r:?}");
     assert!(r.moved > 100, "{r:?}");

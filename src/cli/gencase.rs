@@ -163,6 +163,12 @@ fn gencase_vres(
             v.map.h_min(),
             v.map.h_max()
         );
+        let r = v.relaxed;
+        let _ = writeln!(
+            log,
+            "Transition band relaxed (docs/vr.md §4.1): {} particles moved, h|Σ V ∇W| at most {:.4} -> {:.4}, largest shift {:.3} dp",
+            r.moved, r.before, r.after, r.max_shift_dp
+        );
         log += &log_text(
             case,
             &v.generated,

@@ -271,6 +271,30 @@ pub fn lattice_sum(h_over_dp: f64, two_d: bool) -> f64 {
     g
 }
 
+/// Summation density of particle i, `Σ_j m_j W(r_ij, h̄_ij)` (i itself included), over the
+/// cell list `cells` of `pos` (cells of at least 2h_max).
+pub(super) fn summation(
+    cells: &crate::sph::cells::CellList,
+    pos: &[[f64; 3]],
+    h: &[f32],
+    m: &[f64],
+    i: usize,
+    two_d: bool,
+) -> f64 {
+    use crate::sph::kernel::{Kernel, Wendland};
+    let p = pos[i];
+    let mut s = 0.0;
+    cells.around(p, |j| {
+        let q = pos[j];
+        let r = ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
+        let hb = 0.5 * (h[i] + h[j]);
+        if r < 2.0 * hb as f64 {
+            s += m[j] * Wendland::new(hb, two_d).w(r as f32) as f64;
+        }
+    });
+    s
+}
+
 /// Jacobi sweeps of the mass calibration.
 const SWEEPS: usize = 10;
 
@@ -292,33 +316,12 @@ fn calibrate_masses(
     h_max: f64,
     target: f64,
 ) {
-    use crate::sph::cells::{CellList, for_neighbour_rows};
-    use crate::sph::kernel::{Kernel, Wendland};
+    use crate::sph::cells::CellList;
     if pos.is_empty() {
         return;
     }
-    let CellList {
-        grid,
-        ranges,
-        order,
-    } = CellList::new(pos, 2.0 * h_max, two_d);
-    let sum_w = |i: usize, m: &[f64]| -> f64 {
-        let p = pos[i];
-        let mut s = 0.0;
-        for_neighbour_rows(&grid, &ranges, grid.coords(p), |rg, _| {
-            for &jj in &order[rg] {
-                let j = jj as usize;
-                let q = pos[j];
-                let r =
-                    ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt();
-                let hb = 0.5 * (h[i] + h[j]);
-                if r < 2.0 * hb as f64 {
-                    s += m[j] * Wendland::new(hb, two_d).w(r as f32) as f64;
-                }
-            }
-        });
-        s
-    };
+    let cells = CellList::new(pos, 2.0 * h_max, two_d);
+    let sum_w = |i: usize, m: &[f64]| summation(&cells, pos, h, m, i, two_d);
     // Only particles whose kernel support sees a change of the map take part: uniform
     // regions keep m(x) exactly, whatever their walls or free surface do to the sums.
     let dp_map: Vec<f64> = mass.to_vec();
@@ -326,14 +329,11 @@ fn calibrate_masses(
         .map(|i| {
             let p = pos[i];
             let mut v = false;
-            for_neighbour_rows(&grid, &ranges, grid.coords(p), |rg, _| {
-                for &jj in &order[rg] {
-                    let j = jj as usize;
-                    let q = pos[j];
-                    let r2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
-                    if r2 < 4.0 * h_max * h_max && dp_map[j] != dp_map[i] {
-                        v = true;
-                    }
+            cells.around(p, |j| {
+                let q = pos[j];
+                let r2 = (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2);
+                if r2 < 4.0 * h_max * h_max && dp_map[j] != dp_map[i] {
+                    v = true;
                 }
             });
             i >= fluid_begin && v

@@ -57,6 +57,14 @@ pub struct Resolution {
     pub grad_ln_dp: [f64; 3],
 }
 
+impl Resolution {
+    /// ∇h = h ∇ln dp (h ∝ dp), as the solver and the band relaxation carry it (f32).
+    #[inline]
+    pub fn grad_h(&self) -> [f32; 3] {
+        self.grad_ln_dp.map(|g| (self.h * g) as f32)
+    }
+}
+
 /// C² smootherstep on [0, 1] and its derivative.
 #[inline]
 pub fn smootherstep(t: f64) -> (f64, f64) {

@@ -21,8 +21,9 @@
 //! support would be pushed out of the water by its one-sided moment).
 //! The summation density is not calibrated again afterwards: the solver integrates the density
 //! (§3.2), and re-calibrating brings the force error back (docs/vr.md §7.1).
+use super::generate::summation;
 use super::map::ResolutionMap;
-use super::solver::wendland_pair;
+use super::solver::{symmetric_gradient, wendland_pair};
 use crate::sph::cells::CellList as Cells;
 use rayon::prelude::*;
 
@@ -33,7 +34,7 @@ pub const RELAX_BETA: f64 = 0.1;
 /// A particle with a kernel sum below this fraction of the lattice sum has a truncated support.
 const COMPLETE: f64 = 0.98;
 
-/// What the packing did (for the generation log and the tests).
+/// What the packing did (printed by `surge gencase`, checked by the tests).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Relaxed {
     /// Particles moved.
@@ -62,39 +63,27 @@ pub fn relax_band(
     let rho0 = map.rhop0;
     let res: Vec<_> = pos.iter().map(|&p| map.at(p)).collect();
     let coef: Vec<f64> = (0..np).map(|i| mass[i] / res[i].mass).collect();
-    let mut grad_h: Vec<[f32; 3]> = res
-        .iter()
-        .map(|r| r.grad_ln_dp.map(|g| (r.h * g) as f32))
-        .collect();
+    let mut grad_h: Vec<[f32; 3]> = res.iter().map(|r| r.grad_h()).collect();
     // The particles that move: decided once, on the generated state. Kernel sums first
     // (Σ_j V_j W_ij ≈ Γ on a complete calibrated support), then the rule of the module comment,
     // with "complete" for the particle's own sum and, so that the rows under a free surface
     // stay too, a sum of at least 0.9 Γ (the calibration's truncation limit) for every fluid
     // neighbour.
     let cells = Cells::new(pos, 2.0 * h_max, two_d);
-    let within = |i: usize, j: usize| -> Option<(f32, f32)> {
-        let r2: f64 = (0..3).map(|a| (pos[i][a] - pos[j][a]).powi(2)).sum();
-        let hb = 0.5 * (h[i] + h[j]);
-        (r2 < 4.0 * (hb as f64).powi(2)).then_some((r2.sqrt() as f32, hb))
-    };
     let sum: Vec<f64> = (0..np)
         .into_par_iter()
-        .map(|i| {
-            let mut s = 0.0f64;
-            cells.around(pos[i], |j| {
-                if let Some((r, hb)) = within(i, j) {
-                    s += mass[j] / rho0 * wendland_pair(r, r * r, hb, two_d).0 as f64;
-                }
-            });
-            s
-        })
+        .map(|i| summation(&cells, pos, h, mass, i, two_d) / rho0)
         .collect();
+    let within = |i: usize, j: usize| {
+        let r2: f64 = (0..3).map(|a| (pos[i][a] - pos[j][a]).powi(2)).sum();
+        r2 < (h[i] as f64 + h[j] as f64).powi(2)
+    };
     let movable: Vec<usize> = (fluid_begin..np)
         .into_par_iter()
         .filter(|&i| {
             let (mut sees_change, mut edge) = (false, sum[i] < COMPLETE * gamma);
             cells.around(pos[i], |j| {
-                if within(i, j).is_some() {
+                if within(i, j) {
                     sees_change |= res[j].dp != res[i].dp;
                     edge |= j < fluid_begin || sum[j] < 0.9 * gamma;
                 }
@@ -120,10 +109,10 @@ pub fn relax_band(
                 return;
             }
             let (_, fac, dwdh) = wendland_pair(r2.sqrt(), r2, hb, two_d);
+            let g = symmetric_gradient(fac, dwdh, dx, grad_h[i], grad_h[j]);
             let v = mass[j] / rho0;
             for a in 0..3 {
-                let g = fac * dx[a] + 0.25 * dwdh * (grad_h[i][a] - grad_h[j][a]);
-                e[a] += v * g as f64;
+                e[a] += v * g[a] as f64;
             }
         });
         e
@@ -158,7 +147,7 @@ pub fn relax_band(
             let r = map.at(pos[i]);
             h[i] = r.h as f32;
             mass[i] = coef[i] * r.mass;
-            grad_h[i] = r.grad_ln_dp.map(|g| (r.h * g) as f32);
+            grad_h[i] = r.grad_h();
         }
     }
     let cells = Cells::new(pos, 2.0 * h_max, two_d);

@@ -267,12 +267,11 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             .par_iter()
             .map(|&p| {
                 let r = map.at(p);
-                let g = r.grad_ln_dp;
                 (
                     r.mass as f32,
                     r.h as f32,
-                    g.map(|c| (r.h * c) as f32),
-                    g.map(|c| (dim * r.mass * c) as f32),
+                    r.grad_h(),
+                    r.grad_ln_dp.map(|c| (dim * r.mass * c) as f32),
                 )
             })
             .collect();
@@ -577,9 +576,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
         }
         let r = r2.sqrt();
         let (w, fac, dwdh) = wendland_pair(r, r2, hb, self.phys.two_d);
-        let (ghi, ghj) = (self.grad_h[i], self.grad_h[j]);
-        // Symmetric gradient ∇̄W_ij = fac x_ij + ¼ ∂W/∂h (∇h_i − ∇h_j).
-        let fr = [0, 1, 2].map(|a| fac * dx[a] + 0.25 * dwdh * (ghi[a] - ghj[a]));
+        let fr = symmetric_gradient(fac, dwdh, dx, self.grad_h[i], self.grad_h[j]);
         Some(VrPair {
             j: j as u32,
             dx,
@@ -850,6 +847,20 @@ fn pair_base(ph: &VrPhysics) -> PairConsts {
         sps_smag: 0.0,
         sps_blin: 0.0,
     }
+}
+
+/// The symmetric VR kernel gradient (docs/vr.md §2) from the pair's `fac` = (∂W/∂r)/r and
+/// ∂W/∂h at h̄_ij, x_ij = `dx` and the two ∇h:
+/// ∇̄W_ij = fac x_ij + ¼ ∂W/∂h (∇h_i − ∇h_j).
+#[inline(always)]
+pub(crate) fn symmetric_gradient(
+    fac: f32,
+    dwdh: f32,
+    dx: [f32; 3],
+    ghi: [f32; 3],
+    ghj: [f32; 3],
+) -> [f32; 3] {
+    [0, 1, 2].map(|a| fac * dx[a] + 0.25 * dwdh * (ghi[a] - ghj[a]))
 }
 
 /// The Wendland C2 kernel at a pair's mean length h̄ (spec §3.1 with the literals of
