@@ -255,6 +255,7 @@ fn isolated_particles_with_vr_kgc_fall_freely() {
             dt_ini: None,
             dt_min: 0.0,
             coef_dt_min: case.parameters.coef_dt_min,
+            scheme: surge::vr::scheme::VrScheme::Eulerian,
         };
         let mut sim = VrRun::build(st, &cfg).unwrap();
         while sim.state().time < 0.4 {

@@ -108,23 +108,38 @@ fn read_part(path: &Path) -> Part {
 /// (fine 0.5 m right of x = 20 m, transition band 17.17 < x < 20; 15 coarse rows of water).
 #[test]
 fn refined_basin_runs_through_surge_run() {
+    basin_run(&[], "Eulerian");
+}
+
+/// The same basin under the Lagrangian scheme (`-vr:lagrangian`, docs/vr.md §9: every particle
+/// keeps its generated mass and h), with the same bounds; its fluid mass is exact.
+#[test]
+fn refined_basin_runs_with_the_lagrangian_scheme() {
+    basin_run(&["-vr:lagrangian"], "Lagrangian");
+}
+
+/// The basin run with the options `extra`, whose Run.out names the scheme `scheme`.
+fn basin_run(extra: &[&str], scheme: &str) {
+    let lagrangian = scheme == "Lagrangian";
     let tmp = tempfile::tempdir().unwrap();
     let case = gencase(tmp.path(), "1");
     let out = tmp.path().join("out");
-    let o = surge(&[
+    let mut args = vec![
         "run",
         s(&case),
         s(&out),
         "-tmax:4",
         "-tout:0.05",
         "-saveposdouble:1",
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    let o = surge(&args);
     assert!(o.status.success(), "run failed: {}", text(&o));
     // The usual outputs, and Run.out says the scheme is active.
     let runout = std::fs::read_to_string(out.join("Run.out")).unwrap();
     assert!(
-        runout.contains("VariableResolution=Eulerian"),
-        "Run.out does not state VR:\n{runout}"
+        runout.contains(&format!("VariableResolution={scheme}")),
+        "Run.out does not state VR {scheme}:\n{runout}"
     );
     for f in [
         "Run.csv",
@@ -218,6 +233,11 @@ fn refined_basin_runs_through_surge_run() {
         }
         m0 += first.mass[a] as f64;
         m1 += last.mass[b] as f64;
+        if lagrangian {
+            // Each particle keeps its mass and h (the file's f32 values, bit for bit).
+            assert_eq!(first.mass[a], last.mass[b], "mass of idp {id}");
+            assert_eq!(first.hvar[a], last.hvar[b], "h of idp {id}");
+        }
         // |ΔM| ≤ Σ c_i |∇m(x̄_i)| |Δx_i| (first order along the path, x̄ the midpoint; ×2 below
         // for the variation of ∇m along it).
         let mid = [0, 1, 2].map(|k| 0.5 * (p0[k] + p1[k]));
@@ -255,7 +275,11 @@ fn refined_basin_runs_through_surge_run() {
     // 0.5 acceptance run: 0.0285 m). A systematic force across the band acting for 4 s moves them
     // by metres.
     assert!(drift.abs() < 0.2, "band drift {drift} m");
-    // Fluid mass: in the Eulerian scheme it changes only by particles moving through the map.
+    // Fluid mass: in the Eulerian scheme it changes only by particles moving through the map;
+    // in the Lagrangian one it is a sum of the same values in the same order.
+    if lagrangian {
+        assert_eq!(m0, m1, "Lagrangian fluid mass");
+    }
     assert!(
         dm.abs() <= bound + 1e-6,
         "fluid mass changed by {dm:.2e} > displacement bound {bound:.2e}"
@@ -268,20 +292,34 @@ fn refined_basin_runs_through_surge_run() {
 /// so over 0.1 s (about 100 steps at dp 1) the positions agree to far better than 1e-4 m.
 #[test]
 fn restart_continues_a_vr_run() {
+    restart_run(&[]);
+}
+
+/// The same under the Lagrangian scheme: the restart takes every particle's h from the Part
+/// file's Hvar (the particles have moved off the map's h, and the load check skips them).
+#[test]
+fn restart_continues_a_lagrangian_vr_run() {
+    restart_run(&["-vr:lagrangian"]);
+}
+
+fn restart_run(extra: &[&str]) {
     let tmp = tempfile::tempdir().unwrap();
     let case = gencase(tmp.path(), "1");
     let full = tmp.path().join("full");
-    let o = surge(&[
+    let mut args = vec![
         "run",
         s(&case),
         s(&full),
         "-tmax:0.2",
         "-tout:0.1",
         "-saveposdouble:1",
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    let o = surge(&args);
     assert!(o.status.success(), "run failed: {}", text(&o));
     let rest = tmp.path().join("restart");
-    let o = surge(&[
+    let data = full.join("data");
+    let mut args = vec![
         "run",
         s(&case),
         s(&rest),
@@ -289,8 +327,10 @@ fn restart_continues_a_vr_run() {
         "-tout:0.1",
         "-saveposdouble:1",
         "-partbegin:1",
-        s(&full.join("data")),
-    ]);
+        s(&data),
+    ];
+    args.extend_from_slice(extra);
+    let o = surge(&args);
     assert!(o.status.success(), "restart failed: {}", text(&o));
     let a = read_part(&full.join("data/Part_0002.bi4"));
     let b = read_part(&rest.join("data/Part_0002.bi4"));
@@ -383,8 +423,66 @@ fn vr_option_errors() {
     assert!(!o.status.success(), "{}", text(&o));
     let e = text(&o);
     assert!(e.contains("Mass") || e.contains("<vres>"), "{e}");
+    let o = surge(&["run", s(&uni), s(&tmp.path().join("o4")), "-vr:lagrangian"]);
+    assert!(!o.status.success(), "{}", text(&o));
+    let e = text(&o);
+    assert!(e.contains("Mass") || e.contains("<vres>"), "{e}");
+    // An unknown scheme names the valid ones.
+    let o = surge(&["run", s(&case), s(&tmp.path().join("o5")), "-vr:ulrich"]);
+    assert!(!o.status.success(), "{}", text(&o));
+    let e = text(&o);
+    assert!(e.contains("-vr") && e.contains("lagrangian"), "{e}");
     // Unsupported options are named.
     let o = surge(&["run", s(&case), s(&tmp.path().join("o3")), "-verlet"]);
     assert!(!o.status.success());
     assert!(text(&o).contains("Symplectic"), "{}", text(&o));
+}
+
+/// A case whose XML asks for the Lagrangian scheme (`VariableResolution=2`) is generated with
+/// its band relaxed for that scheme's gradient (∇h = 0, docs/vr.md §9.2) and runs it without
+/// an option; Run.out names it.
+#[test]
+fn lagrangian_case_from_the_xml() {
+    let tmp = tempfile::tempdir().unwrap();
+    let xml = std::fs::read_to_string(def()).unwrap();
+    let lag = xml.replace(
+        r#"<parameter key="VariableResolution" value="1""#,
+        r#"<parameter key="VariableResolution" value="2""#,
+    );
+    assert_ne!(lag, xml);
+    let lag_def = tmp.path().join("Lag_Def.xml");
+    std::fs::write(&lag_def, lag).unwrap();
+    let generate = |d: &Path, name: &str| {
+        let case = tmp.path().join(name).join("StillWaterVR2D");
+        let o = surge(&["gencase", s(d), s(&case), "-dp:1"]);
+        assert!(o.status.success(), "gencase failed: {}", text(&o));
+        (case, text(&o))
+    };
+    let (lag_case, log) = generate(&lag_def, "lag");
+    assert!(log.contains("Variable resolution (Lagrangian"), "{log}");
+    let (eul_case, _) = generate(&def(), "eul");
+    // The same particles (Idp order), moved differently in the band only: the relaxation
+    // follows the other gradient there, and nothing else differs.
+    let read = |c: &Path| surge::io::solver_case::load_case(c).unwrap();
+    let (a, b) = (read(&lag_case), read(&eul_case));
+    assert_eq!(a.idp, b.idp);
+    let moved = (0..a.idp.len())
+        .filter(|&i| (0..3).any(|k| a.pos[i][k] != b.pos[i][k]))
+        .count();
+    let off_band = (0..a.idp.len())
+        .filter(|&i| (0..3).any(|k| a.pos[i][k] != b.pos[i][k]))
+        // The band is 17.17 < x < 20; the relaxation moves particles whose support (2h = 2.83
+        // coarse, 1.41 fine) sees it.
+        .filter(|&i| !(14.0..22.0).contains(&a.pos[i][0]))
+        .count();
+    eprintln!("{moved} particles placed differently, {off_band} of them outside the band");
+    assert!(moved > 0 && off_band == 0, "{moved} / {off_band}");
+    let out = tmp.path().join("out");
+    let o = surge(&["run", s(&lag_case), s(&out), "-tmax:0.2", "-tout:0.1"]);
+    assert!(o.status.success(), "run failed: {}", text(&o));
+    let runout = std::fs::read_to_string(out.join("Run.out")).unwrap();
+    assert!(
+        runout.contains("VariableResolution=Lagrangian"),
+        "Run.out does not state the scheme:\n{runout}"
+    );
 }

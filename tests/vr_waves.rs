@@ -24,6 +24,37 @@ struct Waves {
     wall_s: f64,
     record: Vec<(f64, f64)>,
     excluded: u64,
+    /// Every Part's time and fluid (positions, densities, masses, h), for other gauges.
+    frames: Vec<Frame>,
+}
+
+struct Frame {
+    time: f64,
+    pos: Vec<[f64; 3]>,
+    rhop: Vec<f32>,
+    mass: Vec<f32>,
+    h: Vec<f32>,
+}
+
+impl Waves {
+    /// The surface elevation at the SWL gauge `g` over time (each particle's mass and h).
+    fn record_at(&self, g: &SwlGauge) -> Vec<(f64, f64)> {
+        self.frames
+            .iter()
+            .map(|f| {
+                let z = measures::swl_surface_var(
+                    &f.pos,
+                    &f.rhop,
+                    &f.mass,
+                    &f.h,
+                    g,
+                    true,
+                    0.25 * 0.025,
+                );
+                (f.time, z)
+            })
+            .collect()
+    }
 }
 
 const GAUGE: SwlGauge = SwlGauge {
@@ -55,7 +86,7 @@ fn run(dir: &Path, def: &Path, dp: Option<&str>, opts: &[&str]) -> Waves {
     let last = parts.last().expect("Part files");
     let nfluid = last.case_np - last.nbound;
     let excluded = nfluid - last.fluid().count() as u64;
-    let record = parts
+    let frames: Vec<Frame> = parts
         .iter()
         .map(|p| {
             let f: Vec<usize> = p.fluid().collect();
@@ -69,19 +100,25 @@ fn run(dir: &Path, def: &Path, dp: Option<&str>, opts: &[&str]) -> Waves {
                 ),
                 _ => (vec![c.massfluid; f.len()], vec![c.h; f.len()]),
             };
-            (
-                p.time,
-                measures::swl_surface_var(&pos, &rhop, &mass, &h, &GAUGE, true, 0.25 * 0.025),
-            )
+            Frame {
+                time: p.time,
+                pos,
+                rhop,
+                mass,
+                h,
+            }
         })
         .collect();
-    Waves {
+    let mut w = Waves {
         np: last.case_np,
         nfluid,
         wall_s,
-        record,
+        record: Vec::new(),
         excluded,
-    }
+        frames,
+    };
+    w.record = w.record_at(&GAUGE);
+    w
 }
 
 /// Ignored in CI: 2-3 minutes on the loaded 2-core box (two runs of 4.4 s simulated; the wall
@@ -106,14 +143,8 @@ fn refined_piston_waves_with_kgc1_follow_the_uniform_fine_run() {
 fn compare_with_uniform_fine(vr_opts: &[&str]) {
     let tmp = tempfile::tempdir().unwrap();
     // The uniform fine run: the same definition without the map, at the fine dp.
-    let def_text = std::fs::read_to_string(def()).unwrap();
-    let uni_text = def_text
-        .replace(r#"<vres active="true">"#, r#"<vres active="false">"#)
-        .replace(
-            r#"<parameter key="VariableResolution" value="1""#,
-            r#"<parameter key="VariableResolution" value="0""#,
-        );
-    assert_ne!(uni_text, def_text);
+    let uni_text = uniform_text();
+    assert_ne!(uni_text, std::fs::read_to_string(def()).unwrap());
     let uni_def = tmp.path().join("Uniform_Def.xml");
     std::fs::write(&uni_def, uni_text).unwrap();
     let vr = run(&tmp.path().join("vr"), &def(), None, vr_opts);
@@ -160,4 +191,97 @@ fn compare_with_uniform_fine(vr_opts: &[&str]) {
     // Issue 7: at least 40% fewer particles than the uniform fine run.
     assert!(saved >= 0.4, "particle saving: {summary}");
     assert_eq!(vr.excluded + uni.excluded, 0, "{summary}");
+}
+
+/// Wave heights along the refined box (x = 0.2 … 1.4 m, every 0.1 m: the piston side of the
+/// box end at x = 1.5 m, where the band crosses the free surface) of a VR run with `vr_opts`
+/// against the uniform fine run: (rms of the relative differences, largest, the two profiles).
+fn profile_error(vr_opts: &[&str]) -> (f64, f64, Vec<f64>, Vec<f64>) {
+    let tmp = tempfile::tempdir().unwrap();
+    let uni_def = tmp.path().join("Uniform_Def.xml");
+    std::fs::write(&uni_def, uniform_text()).unwrap();
+    let vr = run(&tmp.path().join("vr"), &def(), None, vr_opts);
+    let uni = run(&tmp.path().join("uni"), &uni_def, Some("0.025"), &[]);
+    eprintln!("excluded: VR {}, uniform {}", vr.excluded, uni.excluded);
+    // At most one particle lost, at the paddle: under the Lagrangian scheme one coarse fluid
+    // particle leaves through the corner of the piston and the floor at 1.48 s (as one does
+    // with the Eulerian scheme and -kgc:1), far from any band; the uniform run loses none.
+    assert!(
+        vr.excluded <= 1 && uni.excluded == 0,
+        "excluded: VR {}, uniform {}",
+        vr.excluded,
+        uni.excluded
+    );
+    let t0 = 2.2;
+    let (mut hv, mut hu) = (Vec::new(), Vec::new());
+    for k in 2..=14 {
+        let g = SwlGauge {
+            x: 0.1 * k as f64,
+            ..GAUGE
+        };
+        hv.push(
+            measures::wave_height_period(&vr.record_at(&g), t0)
+                .expect("VR waves")
+                .0,
+        );
+        hu.push(
+            measures::wave_height_period(&uni.record_at(&g), t0)
+                .expect("uniform waves")
+                .0,
+        );
+    }
+    let rel: Vec<f64> = hv.iter().zip(&hu).map(|(v, u)| (v - u) / u).collect();
+    let rms = (rel.iter().map(|r| r * r).sum::<f64>() / rel.len() as f64).sqrt();
+    let max = rel.iter().fold(0.0f64, |m, r| m.max(r.abs()));
+    eprintln!(
+        "VR {vr_opts:?}: wave heights along x = 0.2 .. 1.4 m: rms difference {:.1}%, largest {:.1}% from the uniform fine run\n  VR      {:.4?}\n  uniform {:.4?}",
+        100.0 * rms,
+        100.0 * max,
+        hv,
+        hu
+    );
+    (rms, max, hv, hu)
+}
+
+/// The definition of the uniform fine twin of the VR piston tank.
+fn uniform_text() -> String {
+    std::fs::read_to_string(def())
+        .unwrap()
+        .replace(r#"<vres active="true">"#, r#"<vres active="false">"#)
+        .replace(
+            r#"<parameter key="VariableResolution" value="1""#,
+            r#"<parameter key="VariableResolution" value="0""#,
+        )
+}
+
+/// Under the Lagrangian scheme (docs/vr.md §9) the waves pass the refined box as in the uniform
+/// fine run: no standing pattern from its end. About a minute.
+#[test]
+fn lagrangian_waves_along_the_box_follow_the_uniform_fine_run() {
+    let (rms, max, _, _) = profile_error(&["-vr:lagrangian"]);
+    // Tolerance 12% rms, 25% at one gauge: the uniform run at the coarse dp 0.05 m differs from
+    // the fine one by about 5% rms (its deeper water's viscous decay, 2.4 rows per wave height),
+    // and the VR run's coarse water under the band is that dp; the surface found at a gauge is
+    // noisy by about 1 mm (1.7% of H). Measured: 8.9% rms, 15.2% at x = 0.2 m. The Eulerian scheme's partial
+    // standing wave (R about 0.5 at the box end, docs/vr.md §9.1) is 30% rms, 63% at a node
+    // (MeasureTool on the same runs).
+    assert!(rms < 0.12 && max < 0.25, "rms {rms:.3}, largest {max:.3}");
+}
+
+/// The diagnosis of docs/vr.md §9.1 on the Eulerian scheme: its box end reflects, and the wave
+/// heights along the box form a partial standing wave. A record of the known defect, not an
+/// acceptance test: if it fails, the Eulerian band got better and §9.1 needs rewriting.
+/// `cargo test --release --test vr_waves -- --ignored eulerian_band --nocapture`.
+#[test]
+#[ignore = "diagnosis of a known defect (docs/vr.md §9.1), about a minute"]
+fn eulerian_band_reflects_the_waves() {
+    let (rms, _, hv, _) = profile_error(&[]);
+    let (lo, hi) = hv
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(l, h), &v| (l.min(v), h.max(v)));
+    let r = (hi - lo) / (hi + lo);
+    eprintln!("Eulerian: antinode {hi:.4} m, node {lo:.4} m, reflection coefficient about {r:.2}");
+    // Measured by MeasureTool on the same runs: 30% rms, nodes and antinodes 0.023 / 0.063 m
+    // (R ≈ 0.47); the uniform fine run gives 0.09 and the Lagrangian scheme 0.21.
+    assert!(rms > 0.15 && r > 0.3, "rms {rms:.3}, R {r:.2}");
 }

@@ -151,7 +151,7 @@ pub struct Parameters {
     /// `KgcSlipMkBound` (surge): mkbound of the fixed blocks that are slip walls (∂u_t/∂n = 0,
     /// with `KgcWalls=1`), comma-separated.
     pub kgc_slip_mkbound: Vec<u16>,
-    /// `VariableResolution` (surge): 0 off, 1 Eulerian.
+    /// `VariableResolution` (surge): 0 off, 1 Eulerian, 2 Lagrangian (docs/vr.md §9).
     pub variable_resolution: i32,
     pub simulation_domain: SimulationDomain,
     /// Deprecated keys that were present (reported as warnings).
@@ -358,7 +358,7 @@ impl Parameters {
                         })
                         .collect::<Result<_>>()?
                 }
-                "VariableResolution" => p.variable_resolution = int(l, &key, v, &[0, 1])?,
+                "VariableResolution" => p.variable_resolution = int(l, &key, v, &[0, 1, 2])?,
                 "PartsOutMax" | "IncZ" | "DomainFixed" | "PosDouble" | "DomainFixedXmin"
                 | "DomainFixedXmax" | "DomainFixedYmin" | "DomainFixedYmax" | "DomainFixedZmin"
                 | "DomainFixedZmax" => p.deprecated.push(key.clone()),

@@ -152,12 +152,14 @@ fn gencase_vres(
     t0: Instant,
 ) -> Result<String> {
     let mut log = String::new();
-    if case.parameters.variable_resolution == 1 {
+    if case.parameters.variable_resolution != 0 {
         let v = crate::vr::generate::generate_eulerian(case)?;
         let files = v.write(case, out, date)?;
         let _ = writeln!(
             log,
-            "Eulerian variable resolution (surge, docs/vr.md): one case, dp {} .. {}, h {} .. {}",
+            "Variable resolution ({}, surge, docs/vr.md): one case, dp {} .. {}, h {} .. {}",
+            crate::vr::scheme::VrScheme::from_parameter(case.parameters.variable_resolution)
+                .map_or("Eulerian", |s| s.name()),
             v.map.h_min() / v.map.h_over_dp,
             v.map.dp0,
             v.map.h_min(),

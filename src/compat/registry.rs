@@ -36,6 +36,10 @@ pub const OPTIONS: &[ExecOption] = &[
         name: "vr+kgc",
         args: &["-vr:eulerian", "-kgc:1"],
     },
+    ExecOption {
+        name: "vr-lagrangian",
+        args: &["-vr:lagrangian"],
+    },
 ];
 
 /// The options a tier runs: the quick tier (CI) checks the baseline only; the correction and
@@ -386,8 +390,8 @@ pub fn accuracy_cases() -> Vec<AccuracyCase> {
             // Minutes per run at the finer dps: baseline and first-order KGC (KGC at a moving
             // free surface); kgc2 is compared on the cheaper 2D cases. VR runs the refined
             // tank (its dp is the coarse one, fine = dp/2), alone and with KGC 1 (docs/vr.md
-            // §8).
-            only_options: &["baseline", "kgc1", "vr", "vr+kgc"],
+            // §8), and under the Lagrangian scheme (§9).
+            only_options: &["baseline", "kgc1", "vr", "vr+kgc", "vr-lagrangian"],
             on_request: false,
         },
         AccuracyCase {

@@ -73,7 +73,7 @@ pub fn classify(o: &Outcome, own_options: &[&str]) -> Status {
     // case without a resolution map) is rejected by name before the run starts; a run that
     // starts and then stops is a failure (its diagnosis says "stopped at step").
     let rejected_own = own_options.iter().any(|a| a.starts_with("-vr"))
-        && text.contains("VariableResolution=1")
+        && text.contains("VariableResolution=")
         && !text.contains("stopped at step");
     if text.contains("not supported")
         || text.contains(NOT_PROVIDED_MARK)

@@ -61,9 +61,9 @@ pub struct RunConfig {
     /// Shift of the other coordinates when leaving through the max end of a periodic axis
     /// (`XPeriodicIncY/Z` etc.; `periodic_cross[a][a]` is 0).
     pub periodic_cross: [[f64; 3]; 3],
-    /// `VariableResolution=1`: surge's Eulerian scheme (src/vr, docs/vr.md), run by
-    /// `surge::vr::stepper` instead of [`crate::sph::build`].
-    pub variable_resolution: bool,
+    /// `VariableResolution=1|2`: surge's Eulerian or Lagrangian scheme (src/vr, docs/vr.md),
+    /// run by `surge::vr::stepper` instead of [`crate::sph::build`]; None without.
+    pub variable_resolution: Option<crate::vr::scheme::VrScheme>,
 }
 
 impl RunConfig {
@@ -172,7 +172,7 @@ impl RunConfig {
             kgc: p.kgc as u8,
             kgc_walls: p.kgc_walls != 0,
             periodic_cross,
-            variable_resolution: p.variable_resolution == 1,
+            variable_resolution: crate::vr::scheme::VrScheme::from_parameter(p.variable_resolution),
         })
     }
 
@@ -247,10 +247,9 @@ impl RunConfig {
         v.push(format!(
             "KernelGradientCorrection={}  VariableResolution={}  Periodicity={}",
             self.kgc_name(),
-            if self.variable_resolution {
-                "Eulerian (surge)"
-            } else {
-                "off"
+            match self.variable_resolution {
+                Some(s) => format!("{} (surge)", s.name()),
+                None => "off".into(),
             },
             if per.is_empty() {
                 "none".to_string()

@@ -290,9 +290,9 @@ pub fn build(
     map: ([f64; 3], [f64; 3]),
     time: f64,
 ) -> Result<Box<dyn Stepper>> {
-    if cfg.variable_resolution {
+    if cfg.variable_resolution.is_some() {
         return Err(Error::Usage(
-            "VariableResolution=1: the Eulerian scheme is built by surge::vr::stepper::build (per-particle mass and h), not by sph::build".into(),
+            "VariableResolution=1|2: the variable-resolution schemes are built by surge::vr::stepper::build (per-particle mass and h), not by sph::build".into(),
         ));
     }
     if cfg.kgc != 0 {

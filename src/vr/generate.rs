@@ -181,8 +181,18 @@ pub fn generate_eulerian(case: &CaseDef) -> Result<VrCase> {
         map.rhop0 * gamma,
     );
     // The band's particles moved into equilibrium (src/vr/relax.rs, docs/vr.md §4.1).
-    let relaxed =
-        super::relax::relax_band(&mut kept, &mut hvar, &mut mass, fluid_begin, &map, gamma);
+    // For the solver of the case's VariableResolution (Eulerian when it names none).
+    let scheme = super::scheme::VrScheme::from_parameter(case.parameters.variable_resolution)
+        .unwrap_or(super::scheme::VrScheme::Eulerian);
+    let relaxed = super::relax::relax_band(
+        &mut kept,
+        &mut hvar,
+        &mut mass,
+        fluid_begin,
+        &map,
+        gamma,
+        scheme,
+    );
     let mut warnings = cand.warnings.clone();
     let c = &case.constants;
     let constants = Constants::compute(

@@ -5,6 +5,7 @@
 //! array of the file is checked against the map, so a case generated with another `<vres>`
 //! (or at another dp) is an error rather than a silently different run.
 use super::map::ResolutionMap;
+use super::scheme::VrScheme;
 use crate::case::{CaseDef, LoadOptions};
 use crate::error::{Error, Result};
 use crate::io::bi4::{self, ArrayData, Item};
@@ -19,8 +20,11 @@ pub struct VrData {
     pub mass: Vec<f32>,
     /// h of the moving boundary particles from the file's `Hvar` (same order; other
     /// particles: the map's h at their position): a moving body keeps the h it was
-    /// generated with wherever it moves (docs/vr.md §3.6). None when the file has no Hvar.
+    /// generated with wherever it moves (docs/vr.md §3.6); under the Lagrangian scheme every
+    /// particle keeps its own (§9). None when the file has no Hvar.
     pub hvar: Option<Vec<f32>>,
+    /// The scheme of the run.
+    pub scheme: VrScheme,
     /// Run.out description of the map.
     pub text: String,
 }
@@ -37,13 +41,13 @@ pub fn resolution_map(case: &LoadedCase, xml_path: &Path) -> Result<ResolutionMa
     )
     .map_err(|e| {
         Error::Usage(format!(
-            "VariableResolution=1: the <casedef> kept in {} cannot be read to rebuild the resolution map: {e}",
+            "VariableResolution=1|2: the <casedef> kept in {} cannot be read to rebuild the resolution map: {e}",
             xml_path.display()
         ))
     })?;
     let v = def.vres.as_ref().ok_or_else(|| {
         Error::Usage(format!(
-            "VariableResolution=1: {} has no active <casedef><vres> (the resolution map of the Eulerian scheme)",
+            "VariableResolution=1|2: {} has no active <casedef><vres> (the resolution map of the variable-resolution schemes)",
             xml_path.display()
         ))
     })?;
@@ -75,8 +79,15 @@ fn float_array<'a>(it: &'a Item, name: &str, path: &Path) -> Result<Option<&'a [
 }
 
 /// Reads the map and the masses for `case`, loaded from `particle_file` (Case.bi4 or the
-/// restart PART) with XML `xml_path`.
-pub fn load(case: &LoadedCase, xml_path: &Path, particle_file: &Path) -> Result<VrData> {
+/// restart PART) with XML `xml_path`, for a run of `scheme`; `restart`: the file is a Part
+/// file of an earlier run, whose particles have moved.
+pub fn load(
+    case: &LoadedCase,
+    xml_path: &Path,
+    particle_file: &Path,
+    scheme: VrScheme,
+    restart: bool,
+) -> Result<VrData> {
     let map = resolution_map(case, xml_path)?;
     let root = bi4::read_file(particle_file, None)?;
     let it = part_item(&root, particle_file)?;
@@ -87,7 +98,7 @@ pub fn load(case: &LoadedCase, xml_path: &Path, particle_file: &Path) -> Result<
     let mass = float_array(it, super::generate::MASS_ARRAY, particle_file)?.ok_or_else(|| {
         Error::format(
             particle_file,
-            "VariableResolution=1 needs the per-particle Mass array (docs/vr.md §5): generate the case with `surge gencase` and <parameter key=\"VariableResolution\" value=\"1\">",
+            "VariableResolution=1|2 needs the per-particle Mass array (docs/vr.md §5): generate the case with `surge gencase` and <parameter key=\"VariableResolution\" value=\"1\">",
         )
     })?;
     let hvar = float_array(it, super::generate::H_ARRAY, particle_file)?;
@@ -111,12 +122,14 @@ pub fn load(case: &LoadedCase, xml_path: &Path, particle_file: &Path) -> Result<
             .binary_search_by_key(&id, |e| e.0)
             .map(|x| by_idp[x].1)
             .map_err(|_| Error::format(particle_file, format!("particle Idp {id} not found")))?;
-        let moving = case.kind_of(id) == crate::generator::BlockKind::Moving;
+        // A moving body's h is its own; so is every particle's of a Lagrangian run that has
+        // moved (a restart).
+        let own_h = case.kind_of(id) == crate::generator::BlockKind::Moving
+            || (restart && !scheme.follows_map());
         if let Some(h) = hvar {
             h_out.push(h[j]);
         }
-        // A moving body's h is its own (generated) one, not the map's where it is now.
-        if let Some(h) = hvar.filter(|_| !moving) {
+        if let Some(h) = hvar.filter(|_| !own_h) {
             // The map must be the one the case was generated (or run) with; Hvar is f32 and
             // the positions may be f32 (Pos): a relative 1e-4 covers both roundings.
             let want = map.at(case.pos[k]).h;
@@ -135,17 +148,24 @@ pub fn load(case: &LoadedCase, xml_path: &Path, particle_file: &Path) -> Result<
     }
     let dp_min = map.h_min() / map.h_over_dp;
     let text = format!(
-        "VariableResolution=Eulerian (surge, docs/vr.md): {} refinement box(es), dp {} .. {}, h {} .. {}; per-particle Mass and Hvar in every Part file",
+        "VariableResolution={} (surge, docs/vr.md): {} refinement box(es), dp {} .. {}, h {} .. {}; {}; per-particle Mass and Hvar in every Part file",
+        scheme.name(),
         map.boxes.len(),
         dp_min,
         map.dp0,
         map.h_min(),
-        map.h_max()
+        map.h_max(),
+        if scheme.follows_map() {
+            "fluid mass and h follow the map"
+        } else {
+            "every particle keeps its mass and h"
+        }
     );
     Ok(VrData {
         map,
         mass: out,
         hvar: hvar.map(|_| h_out),
+        scheme,
         text,
     })
 }

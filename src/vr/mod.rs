@@ -1,5 +1,7 @@
-//! surge's Eulerian variable resolution (issue 7; equations and derivation in docs/vr.md).
+//! surge's variable resolution (issue 7; equations and derivation in docs/vr.md): the Eulerian
+//! scheme of the talk and a Lagrangian one ([`scheme`]).
 //!
+//! * [`scheme`]: what a particle's mass and h follow (`VariableResolution=1|2`).
 //! * [`map`]: the resolution map h(x), m(x), dp(x) from `<vres><bufferbox>`.
 //! * [`generate`]: one case whose particles follow the map (spacing, mass and h), with the
 //!   per-particle `Mass` and `Hvar` arrays in Case.bi4.
@@ -12,6 +14,7 @@ pub mod generate;
 pub mod load;
 pub mod map;
 pub mod relax;
+pub mod scheme;
 pub mod solver;
 pub mod stepper;
 pub mod zones;

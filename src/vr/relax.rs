@@ -19,10 +19,13 @@
 //! under a free surface): everything else, walls and uniform regions included, stays on
 //! GenCase's lattice and acts as the fixed frame of the packing (a particle with a truncated
 //! support would be pushed out of the water by its one-sided moment).
+//! Under the Lagrangian scheme (`VariableResolution=2`, docs/vr.md §9) the solver's gradient
+//! has no grad-h part (each particle keeps its h), so the packing uses ∇̄W_ij with ∇h = 0.
 //! The summation density is not calibrated again afterwards: the solver integrates the density
 //! (§3.2), and re-calibrating brings the force error back (docs/vr.md §7.1).
 use super::generate::summation;
 use super::map::ResolutionMap;
+use super::scheme::VrScheme;
 use super::solver::{symmetric_gradient, wendland_pair};
 use crate::sph::cells::CellList as Cells;
 use rayon::prelude::*;
@@ -48,7 +51,8 @@ pub struct Relaxed {
 
 /// Relaxes the band (module comment). `pos`, `h`, `mass`: all particles, boundaries first
 /// (`fluid_begin`); `h` and `mass` are those of the map (mass calibrated) at `pos` and are
-/// updated with the positions. `gamma`: the lattice sum Σ_k W(|k|, h/dp) (dp = 1).
+/// updated with the positions. `gamma`: the lattice sum Σ_k W(|k|, h/dp) (dp = 1). `scheme`:
+/// the solver whose gradient the band is put in equilibrium for.
 pub fn relax_band(
     pos: &mut [[f64; 3]],
     h: &mut [f32],
@@ -56,6 +60,7 @@ pub fn relax_band(
     fluid_begin: usize,
     map: &ResolutionMap,
     gamma: f64,
+    scheme: VrScheme,
 ) -> Relaxed {
     let np = pos.len();
     let two_d = map.dim == 2;
@@ -63,7 +68,15 @@ pub fn relax_band(
     let rho0 = map.rhop0;
     let res: Vec<_> = pos.iter().map(|&p| map.at(p)).collect();
     let coef: Vec<f64> = (0..np).map(|i| mass[i] / res[i].mass).collect();
-    let mut grad_h: Vec<[f32; 3]> = res.iter().map(|r| r.grad_h()).collect();
+    // ∇h of the solver's gradient: the map's (Eulerian), none (Lagrangian).
+    let grad_h_at = |r: &super::map::Resolution| {
+        if scheme.follows_map() {
+            r.grad_h()
+        } else {
+            [0.0; 3]
+        }
+    };
+    let mut grad_h: Vec<[f32; 3]> = res.iter().map(grad_h_at).collect();
     // The particles that move: decided once, on the generated state. Kernel sums first
     // (Σ_j V_j W_ij ≈ Γ on a complete calibrated support), then the rule of the module comment,
     // with "complete" for the particle's own sum and, so that the rows under a free surface
@@ -147,7 +160,7 @@ pub fn relax_band(
             let r = map.at(pos[i]);
             h[i] = r.h as f32;
             mass[i] = coef[i] * r.mass;
-            grad_h[i] = r.grad_h();
+            grad_h[i] = grad_h_at(&r);
         }
     }
     let cells = Cells::new(pos, 2.0 * h_max, two_d);

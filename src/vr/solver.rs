@@ -18,6 +18,7 @@
 //! without it compiles to the uncorrected loop). Anything else is refused by
 //! [`check_options`] with the option named.
 use super::map::ResolutionMap;
+use super::scheme::VrScheme;
 use crate::case::parameters::Parameters;
 use crate::error::{Error, Result};
 use crate::kgc::blend;
@@ -104,6 +105,9 @@ pub struct VrSim<D: Ddt, C: Correction = NoKgc> {
     /// instead of two. Empty at the start (and without KGC): the evaluation then computes
     /// them first.
     kgc_lag: Vec<Coeffs32>,
+    /// Whether mass and h follow the map (Eulerian) or stay each particle's own (Lagrangian,
+    /// docs/vr.md §9): chosen once, tested once per position update and per evaluation.
+    scheme: VrScheme,
 }
 
 /// One pair of the force loop (kept between the loops of a corrected particle).
@@ -144,6 +148,8 @@ pub struct VrStart {
     /// DtMin (0: CoefDtMin·h_min/c0).
     pub dt_min: f64,
     pub coef_dt_min: f64,
+    /// What mass and h follow (docs/vr.md §3, §9).
+    pub scheme: VrScheme,
 }
 
 #[allow(clippy::needless_range_loop)]
@@ -161,6 +167,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             dt_ini,
             dt_min,
             coef_dt_min,
+            scheme,
         } = st;
         let np = p.len();
         if p.pos.len() != np || p.vel.len() != np || p.rhop.len() != np || mass0.len() != np {
@@ -214,12 +221,24 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             damping: None,
             kgc: std::marker::PhantomData,
             kgc_lag: Vec::new(),
+            scheme,
         };
         s.update_resolution(0..np);
         for i in 0..np {
             s.coef[i] = mass0[i] / s.mass[i];
         }
         s.update_resolution(0..np);
+        if !scheme.follows_map() {
+            // Lagrangian (docs/vr.md §9): every particle keeps its Mass and its h, the Hvar of
+            // the file (on a restart, where it has moved, not the map's at its position), and
+            // nothing varies along a trajectory: no ∇h, no mass source.
+            s.mass = mass0;
+            if let Some(hv) = hvar.as_ref().filter(|v| v.len() == np) {
+                s.h.copy_from_slice(hv);
+            }
+            s.grad_h.iter_mut().for_each(|g| *g = [0.0; 3]);
+            s.grad_m.iter_mut().for_each(|g| *g = [0.0; 3]);
+        }
         // Boundary particles are never re-evaluated (only the fluid follows the map after a
         // position update): fixed walls do not move, and moving bodies keep the mass (= Mass)
         // and h of their generation, restored here from Hvar on a restart.
@@ -283,6 +302,14 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             self.h[first + k] = h;
             self.grad_h[first + k] = gh;
             self.grad_m[first + k] = gm;
+        }
+    }
+
+    /// After a position update: the fluid's mass and h follow the map under the Eulerian
+    /// scheme; under the Lagrangian one they stay (docs/vr.md §9).
+    fn follow_map(&mut self, range: std::ops::Range<usize>) {
+        if self.scheme.follows_map() {
+            self.update_resolution(range);
         }
     }
 
@@ -353,8 +380,9 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
         // dh_j/dt = v_j·∇h_j and dm_j/dt = v_j·∇m_j along the trajectories (docs/vr.md §3.1):
         // fluid particles follow the map; boundary particles keep their generated mass and h
         // (fixed walls do not move, moving bodies carry their own lattice: §3.6), so theirs
-        // are zero even when they move.
-        let rate: Vec<(f32, f32)> = (0..np)
+        // are zero even when they move. Under the Lagrangian scheme they are zero for all.
+        let lagrangian = !self.scheme.follows_map();
+        let rate: Vec<(f32, f32)> = (0..if lagrangian { 0 } else { np })
             .into_par_iter()
             .map(|j| {
                 if j < npb {
@@ -366,6 +394,10 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                     v[0] * gm[0] + v[1] * gm[1] + v[2] * gm[2],
                 )
             })
+            .chain(rayon::iter::repeat_n(
+                (0.0, 0.0),
+                if lagrangian { np } else { 0 },
+            ))
             .collect();
         // With KGC, every particle's blended coefficients: the conservative pressure term of
         // a pair needs those of both particles (docs/vr.md §8, src/kgc/pressure.rs). Those of
@@ -693,7 +725,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                 }
             }
         }
-        self.update_resolution(npb..np);
+        self.follow_map(npb..np);
         let mut r2 = self.rates();
         self.kgc_lag = std::mem::take(&mut r2.kgc_next);
         let c2 = self.dt_of(&r2);
@@ -727,7 +759,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                 self.p.idp[i], self.p.rhop[i], self.p.pos[i]
             )));
         }
-        self.update_resolution(npb..np);
+        self.follow_map(npb..np);
         self.dt_next = c1.dt.min(c2.dt);
         // After the update: damping of the fluid velocities, then the moving boundaries go to
         // t+dt with velocity Δx/dt (spec §9.1 RunMotion, §10.3, §11), as in the uniform
@@ -933,9 +965,12 @@ pub struct VrState<'a> {
 
 /// Rejects the options the VR integrator does not implement (each named).
 pub fn check_options(cfg: &RunConfig, p: &Parameters) -> Result<()> {
+    let scheme = cfg.variable_resolution.unwrap_or(VrScheme::Eulerian);
     let bad = |what: String| {
         Err(Error::Usage(format!(
-            "VariableResolution=1 (Eulerian): {what}"
+            "VariableResolution={} ({}): {what}",
+            scheme.parameter(),
+            scheme.name()
         )))
     };
     if cfg.kernel != KernelKind::Wendland {
@@ -1037,6 +1072,7 @@ impl VrRun {
             dt_ini: None,
             dt_min: 0.0,
             coef_dt_min: case.parameters.coef_dt_min,
+            scheme: cfg.variable_resolution.unwrap_or(VrScheme::Eulerian),
         };
         Ok((st, cfg))
     }

@@ -87,7 +87,7 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
     // Without either, a missing <case>.xml next to a <case>_vres00.xml selects it too, as
     // DualSPHysics enables VRes when the zone files exist (spec §14).
     let vres_note = match (opts.vr, &opts.partbegin) {
-        (Some(true) | None, None) => {
+        (Some(1 | 2) | None, None) => {
             crate::vr::zones::from_gencase_zones(&opts.casepath, opts.dbc, &date)?
         }
         _ => None,
@@ -97,9 +97,9 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
         Some((n, f, dir)) => load_restart(&opts.casepath, dir, *n, *f)?,
         None => load_case(&opts.casepath)?,
     };
-    if opts.vr == Some(false) && case.parameters.variable_resolution == 1 {
+    if opts.vr == Some(0) && case.parameters.variable_resolution != 0 {
         return Err(Error::Usage(
-            "run: -vr:off: the case has VariableResolution=1: its particles carry per-particle Mass and Hvar (docs/vr.md §5) and a uniform run would give them all one mass".into(),
+            "run: -vr:off: the case has VariableResolution=1 or 2: its particles carry per-particle Mass and Hvar (docs/vr.md §5) and a uniform run would give them all one mass".into(),
         ));
     }
     // The command line overrides the XML parameters before the checks (`-dbc`, `-vr:`).
@@ -116,11 +116,16 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
     }
     // Variable resolution (docs/vr.md §6): the map and the per-particle masses, read before
     // any output exists.
-    let vr_data = if cfg.variable_resolution {
+    let vr_data = if let Some(scheme) = cfg.variable_resolution {
         crate::vr::solver::check_options(&cfg, &case.parameters)?;
         if cfg.kgc == 2 {
             feature_warnings.push(
                 "KernelGradientCorrection=2 with VariableResolution=1 is experimental: stable in the refined still-water basin but 7.5% of rho0 g H off at its transition band (docs/vr.md §8.3); -kgc:1 is the tested coupling".into(),
+            );
+        }
+        if cfg.kgc != 0 && scheme == crate::vr::scheme::VrScheme::Lagrangian {
+            feature_warnings.push(
+                "KernelGradientCorrection with VariableResolution=2 (Lagrangian) is untested: on the bundled VR piston tank -kgc:1 loses 11 fluid particles and overshoots the wave heights by up to 29% (docs/vr.md §9.3)".into(),
             );
         }
         let (_, _, xml_path, bi4_path) = solver_case::case_paths(&opts.casepath);
@@ -128,7 +133,13 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
             Some((n, _, dir)) => dir.join(solver_case::part_file_name(*n)),
             None => bi4_path,
         };
-        Some(crate::vr::load::load(&case, &xml_path, &file)?)
+        Some(crate::vr::load::load(
+            &case,
+            &xml_path,
+            &file,
+            scheme,
+            opts.partbegin.is_some(),
+        )?)
     } else {
         None
     };
@@ -141,7 +152,7 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
         .and_then(|s| s.child("gauges"));
     if vr_data.is_some() && gauges_el.is_some_and(|g| !g.is_disabled()) {
         return Err(Error::Usage(
-            "VariableResolution=1: <special><gauges> are not supported with variable resolution yet (they assume one particle mass)".into(),
+            "VariableResolution=1|2: <special><gauges> are not supported with variable resolution yet (they assume one particle mass)".into(),
         ));
     }
     let mut gauges = match case
@@ -310,6 +321,7 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
                 dt_ini: case.symplectic_dt_pre,
                 dt_min: case.parameters.dt_min,
                 coef_dt_min: case.parameters.coef_dt_min,
+                scheme: v.scheme,
             };
             Box::new(crate::vr::solver::VrRun::build(st, &cfg)?)
         }

@@ -27,8 +27,10 @@ Usage: surge run <casepath> [<dirout>] [options]   (also: DualSPHysics* <casepat
  Formulation (override <execution><parameters>):
   -dbc                  dynamic boundary conditions (Boundary=1, the default; mDBC is not
                         supported yet)
-  -vr:<eulerian|off>    variable resolution (surge, docs/vr.md): eulerian runs a case whose
-                        particles carry Mass and Hvar (VariableResolution=1)
+  -vr:<eulerian|lagrangian|off>
+                        variable resolution (surge, docs/vr.md) of a case whose particles
+                        carry Mass and Hvar: eulerian (VariableResolution=1) lets mass and h
+                        follow the <vres> map, lagrangian (2) keeps each particle's own
   -vres                 DualSPHysics's VRes flag: selects surge's Eulerian scheme; a GenCase
                         multi-zone case (<casepath>_vres00.xml ...) is regenerated as one
                         Eulerian case <casepath>.xml/.bi4 from the <vres> of its casedef
@@ -234,8 +236,9 @@ pub struct RunOptions {
     pub createdirs: bool,
     /// Notes for Run.out about accepted no-op options.
     pub notes: Vec<String>,
-    /// `-vr:eulerian` / `-vres` (Some(true)) or `-vr:off` (Some(false)): VariableResolution.
-    pub vr: Option<bool>,
+    /// `-vr:eulerian` / `-vres` (Some(1)), `-vr:lagrangian` (Some(2)) or `-vr:off` (Some(0)):
+    /// the VariableResolution the command line sets.
+    pub vr: Option<i32>,
     /// DualSPHysics's `-vres` was given (a GenCase multi-zone case is turned into one Eulerian
     /// case, docs/vr.md §6).
     pub vres_flag: bool,
@@ -383,13 +386,14 @@ pub fn parse_args(argv: &[String]) -> Result<Option<RunOptions>> {
     // Variable resolution (issue 7, docs/vr.md §6): `-vr:eulerian` or DualSPHysics's `-vres`
     // select surge's Eulerian scheme; `-vr:off` is the default.
     let vr = match a.get("vr") {
-        None => a.has("vres").then_some(true),
+        None => a.has("vres").then_some(1),
         Some(v) => match v.map(|s| s.trim().to_ascii_lowercase()).as_deref() {
-            Some("eulerian") | Some("1") => Some(true),
-            Some("off") | Some("0") => Some(false),
+            Some("eulerian") | Some("1") => Some(1),
+            Some("lagrangian") | Some("2") => Some(2),
+            Some("off") | Some("0") => Some(0),
             _ => {
                 return Err(Error::Usage(format!(
-                    "run: -vr: expected eulerian or off, found '{}'",
+                    "run: -vr: expected eulerian, lagrangian or off, found '{}'",
                     v.unwrap_or("")
                 )));
             }
@@ -397,7 +401,7 @@ pub fn parse_args(argv: &[String]) -> Result<Option<RunOptions>> {
     };
     if a.has("vres") {
         notes.push(
-            "-vres: surge runs its Eulerian variable-resolution scheme (one case whose particle mass and h follow the <vres> map, docs/vr.md), not DualSPHysics's multi-domain VRes with buffer zones".into(),
+            "-vres: surge runs its variable-resolution scheme (one case whose particles carry their mass and h, Eulerian unless -vr:lagrangian, docs/vr.md), not DualSPHysics's multi-domain VRes with buffer zones".into(),
         );
     }
     let vres_flag = a.has("vres");
@@ -755,7 +759,7 @@ pub fn apply_overrides(opts: &RunOptions, case: &mut LoadedCase) {
         p.boundary = 1;
     }
     if let Some(v) = opts.vr {
-        p.variable_resolution = v as i32;
+        p.variable_resolution = v;
     }
     if opts.symplectic {
         p.step_algorithm = 2;
