@@ -158,8 +158,7 @@ fn gencase_vres(
         let _ = writeln!(
             log,
             "Variable resolution ({}, surge, docs/vr.md): one case, dp {} .. {}, h {} .. {}",
-            crate::vr::scheme::VrScheme::from_parameter(case.parameters.variable_resolution)
-                .map_or("Eulerian", |s| s.name()),
+            v.scheme.name(),
             v.map.h_min() / v.map.h_over_dp,
             v.map.dp0,
             v.map.h_min(),

@@ -75,6 +75,8 @@ pub struct VrCase {
     pub hvar: Vec<f32>,
     /// What the relaxation of the band did (src/vr/relax.rs).
     pub relaxed: super::relax::Relaxed,
+    /// The scheme whose gradient the band was relaxed for (the case's VariableResolution).
+    pub scheme: super::scheme::VrScheme,
 }
 
 /// Generates the case (see the module comment). `case` must have an active `<vres>`.
@@ -259,6 +261,7 @@ pub fn generate_eulerian(case: &CaseDef) -> Result<VrCase> {
         mass,
         hvar,
         relaxed,
+        scheme,
     })
 }
 

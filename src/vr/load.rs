@@ -23,8 +23,6 @@ pub struct VrData {
     /// generated with wherever it moves (docs/vr.md §3.6); under the Lagrangian scheme every
     /// particle keeps its own (§9). None when the file has no Hvar.
     pub hvar: Option<Vec<f32>>,
-    /// The scheme of the run.
-    pub scheme: VrScheme,
     /// Run.out description of the map.
     pub text: String,
 }
@@ -165,7 +163,6 @@ pub fn load(
         map,
         mass: out,
         hvar: hvar.map(|_| h_out),
-        scheme,
         text,
     })
 }

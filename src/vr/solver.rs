@@ -332,14 +332,21 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             h: self.map.h_max() as f32,
             ..pair_base(&ph)
         };
-        if D::ENABLED && crate::sph::physics::series_ok(&c) {
-            self.rates_with::<true>()
-        } else {
-            self.rates_with::<false>()
+        // MAP: the mass and h of the fluid follow the map (Eulerian): the grad-h part of the
+        // pair gradient and of the continuity term, S_CE and S_ME. Without it (Lagrangian,
+        // docs/vr.md §9) those terms are zero and the loop does not compute them.
+        match (
+            D::ENABLED && crate::sph::physics::series_ok(&c),
+            self.scheme.follows_map(),
+        ) {
+            (true, true) => self.rates_with::<true, true>(),
+            (true, false) => self.rates_with::<true, false>(),
+            (false, true) => self.rates_with::<false, true>(),
+            (false, false) => self.rates_with::<false, false>(),
         }
     }
 
-    fn rates_with<const SERIES: bool>(&self) -> Rates {
+    fn rates_with<const SERIES: bool, const MAP: bool>(&self) -> Rates {
         let np = self.p.pos.len();
         let h_max = self.map.h_max();
         let mut lo = [f64::INFINITY; 3];
@@ -380,9 +387,8 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
         // dh_j/dt = v_j·∇h_j and dm_j/dt = v_j·∇m_j along the trajectories (docs/vr.md §3.1):
         // fluid particles follow the map; boundary particles keep their generated mass and h
         // (fixed walls do not move, moving bodies carry their own lattice: §3.6), so theirs
-        // are zero even when they move. Under the Lagrangian scheme they are zero for all.
-        let lagrangian = !self.scheme.follows_map();
-        let rate: Vec<(f32, f32)> = (0..if lagrangian { 0 } else { np })
+        // are zero even when they move. Without MAP (Lagrangian) there are none.
+        let rate: Vec<(f32, f32)> = (0..if MAP { np } else { 0 })
             .into_par_iter()
             .map(|j| {
                 if j < npb {
@@ -394,10 +400,6 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                     v[0] * gm[0] + v[1] * gm[1] + v[2] * gm[2],
                 )
             })
-            .chain(rayon::iter::repeat_n(
-                (0.0, 0.0),
-                if lagrangian { np } else { 0 },
-            ))
             .collect();
         // With KGC, every particle's blended coefficients: the conservative pressure term of
         // a pair needs those of both particles (docs/vr.md §8, src/kgc/pressure.rs). Those of
@@ -414,7 +416,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                     }
                     let c = grid.coords(self.p.pos[i]);
                     let g = &grids[reach_of(self.h[i]).min(grids.len() - 1)];
-                    self.gather_pairs(i, g, &ranges, &order, c, pairs);
+                    self.gather_pairs::<MAP>(i, g, &ranges, &order, c, pairs);
                     self.kgc_coeffs(i, pairs, &inv_rho)
                 })
                 .collect::<Vec<Coeffs32>>();
@@ -438,7 +440,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                 let mut visc_dt = 0.0f32;
                 let c = grid.coords(pi);
                 let g = &grids[reach_of(hi_).min(grids.len() - 1)];
-                let geo = |j: usize| self.vr_pair(i, j);
+                let geo = |j: usize| self.vr_pair::<MAP>(i, j);
                 // The pair terms; `gk` is the gradient of the pressure term and the velocity
                 // divergence: ∇̄W_ij, or with KGC (`corrected`) the blended corrected Gᵠ_ij of
                 // docs/vr.md §8.
@@ -458,11 +460,18 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                     let dv = [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]];
                     let mj = self.mass[j];
                     let rhoj = self.p.rhop[j];
-                    // Continuity (§3.2): standard + grad-h + S_CE.
+                    // Continuity (§3.2): standard + grad-h + S_CE (the last two with MAP only).
                     let vdot = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
-                    let vgh = rate[i].0 + rate[j].0;
-                    let vgm = rate[j].1;
-                    if corrected {
+                    let (vgh, vgm) = if MAP {
+                        (rate[i].0 + rate[j].0, rate[j].1)
+                    } else {
+                        (0.0, 0.0)
+                    };
+                    if corrected && !MAP {
+                        ar += mj * (dv[0] * gk[0] + dv[1] * gk[1] + dv[2] * gk[2]);
+                    } else if !MAP {
+                        ar += mj * (fac * vdot);
+                    } else if corrected {
                         // §8: the divergence part v_ij·∇̄W_ij with Gᵠ_ij, the rest of the
                         // grad-h term (½∂W/∂h (v_i·∇h_i + v_j·∇h_j) − v_ij·¼∂W/∂h (∇h_i − ∇h_j))
                         // and S_CE as without KGC.
@@ -536,7 +545,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                             };
                         }
                     }
-                    if !bound_j {
+                    if MAP && !bound_j {
                         // S_ME = −Σ (v_j/m_i)(m_j/ρ_j)(v_j·∇m_j) W_ij.
                         let s = -(mj * inv_rho_j) * vgm * w * inv_mass_i;
                         for a in 0..3 {
@@ -547,7 +556,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                 if C::ENABLED && fluid_i {
                     // KGC (docs/vr.md §8): the pairs gathered, then the pair terms with the
                     // coefficients of this evaluation.
-                    self.gather_pairs(i, g, &ranges, &order, c, pairs);
+                    self.gather_pairs::<MAP>(i, g, &ranges, &order, c, pairs);
                     let k = kgc[i];
                     for q in pairs.iter() {
                         body(q, k.weight(q.fr, q.w), true);
@@ -590,7 +599,8 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
     /// The pair of particle i with j inside the support 2h̄_ij (j ≠ i; boundary particles
     /// pair only with fluid ones), or None.
     #[inline(always)]
-    fn vr_pair(&self, i: usize, j: usize) -> Option<VrPair> {
+    /// With MAP (Eulerian) ∇̄W_ij carries the grad-h part; without, it is ∇W(r, h̄_ij).
+    fn vr_pair<const MAP: bool>(&self, i: usize, j: usize) -> Option<VrPair> {
         let npb = self.p.npb;
         if j == i || (i < npb && j < npb) {
             return None;
@@ -608,7 +618,11 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
         }
         let r = r2.sqrt();
         let (w, fac, dwdh) = wendland_pair(r, r2, hb, self.phys.two_d);
-        let fr = symmetric_gradient(fac, dwdh, dx, self.grad_h[i], self.grad_h[j]);
+        let fr = if MAP {
+            symmetric_gradient(fac, dwdh, dx, self.grad_h[i], self.grad_h[j])
+        } else {
+            dx.map(|d| fac * d)
+        };
         Some(VrPair {
             j: j as u32,
             dx,
@@ -623,7 +637,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
 
     /// Replaces `pairs` by the pairs of particle i ([`Self::vr_pair`]) over the cells of `g`
     /// around its cell `c` (`ranges`, `order`: the cell list of this evaluation).
-    fn gather_pairs(
+    fn gather_pairs<const MAP: bool>(
         &self,
         i: usize,
         g: &CellGrid,
@@ -637,7 +651,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             pairs.extend(
                 order[rg]
                     .iter()
-                    .filter_map(|&jj| self.vr_pair(i, jj as usize)),
+                    .filter_map(|&jj| self.vr_pair::<MAP>(i, jj as usize)),
             );
         });
     }

@@ -321,7 +321,9 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
                 dt_ini: case.symplectic_dt_pre,
                 dt_min: case.parameters.dt_min,
                 coef_dt_min: case.parameters.coef_dt_min,
-                scheme: v.scheme,
+                scheme: cfg
+                    .variable_resolution
+                    .unwrap_or(crate::vr::scheme::VrScheme::Eulerian),
             };
             Box::new(crate::vr::solver::VrRun::build(st, &cfg)?)
         }
