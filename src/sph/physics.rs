@@ -51,9 +51,10 @@ pub struct PairConsts {
     pub ddt_gz: f32,
     pub rhop0: f32,
     pub inv_gamma: f32,
-    /// The second- and third-order coefficients of the binomial series of (1 + x)^(1/γ) − 1,
-    /// [`series_coeffs`]`(inv_gamma)`, computed once per run instead of once per pair.
-    pub ddt_series: [f32; 2],
+    /// The coefficients of order 2 to [`SERIES_DEGREE`] of the binomial series of
+    /// (1 + x)^(1/γ) − 1, [`series_coeffs`]`(inv_gamma)`, computed once per run instead of
+    /// once per pair.
+    pub ddt_series: SeriesCoeffs,
     /// Laminar+SPS: SpsSmag = (2/3)(0.12 dp_sps)², SpsBlin = (2/3)·0.0066·dp_sps² (§2.4).
     pub sps_smag: f32,
     pub sps_blin: f32,
@@ -155,11 +156,13 @@ pub trait Ddt: Copy + Send + Sync + 'static {
 }
 
 /// True when every pair within 2h has |DDTgz·Δz| below the bound of the series of
-/// [`pow1p_minus1`] (|Δz| ≤ 2h, with a margin for the f32 rounding), so that the pair terms
-/// may use the series unconditionally and give the same results.
+/// [`pow1p_minus1`] (|Δz| ≤ 2h, with a margin for the f32 rounding) and 0 < 1/γ ≤ 1, so that
+/// the pair terms may use the series unconditionally and give the same results.
 #[inline]
 pub fn series_ok(c: &PairConsts) -> bool {
-    (c.ddt_gz.abs() as f64) * 2.0 * (c.h as f64) * 1.01 < 1e-2
+    (c.ddt_gz.abs() as f64) * 2.0 * (c.h as f64) * 1.01 < SERIES_BOUND as f64
+        && c.inv_gamma > 0.0
+        && c.inv_gamma <= 1.0
 }
 
 #[derive(Debug, Clone, Copy)]
@@ -186,36 +189,65 @@ impl Ddt for Molteni {
     }
 }
 
-/// `(1 + x)^a − 1`: for |x| < 1e-2 (always the case for neighbours within 2h of ordinary
-/// cases, where x = DDTgz·Δz ~ 1e-4) a third-order binomial series, whose truncation error
-/// (< 1e-8·x) is below f32 rounding; otherwise `powf`.
+/// Degree of the binomial series of [`pow1p_minus1`].
+pub const SERIES_DEGREE: usize = 7;
+/// Its coefficients of order 2 ..= [`SERIES_DEGREE`] (a literal length: a length computed
+/// from the constant in a struct field trips rustc 1.95 (an internal compiler error)).
+pub type SeriesCoeffs = [f32; 6];
+const _: () = assert!(SERIES_DEGREE - 1 == std::mem::size_of::<SeriesCoeffs>() / 4);
+/// |x| below which [`pow1p_minus1`] uses its series (for 0 < a ≤ 1).
+pub const SERIES_BOUND: f32 = 0.1;
+
+/// `(1 + x)^a − 1`, the hydrostatic density of Fourtakas's DDT with x = DDTgz·Δz.
+///
+/// For |x| < [`SERIES_BOUND`] and 0 < a ≤ 1 the binomial series Σ_{n=1..7} C(a, n) xⁿ. Its
+/// coefficients satisfy |C(a, n)| ≤ a/n for such a, and their signs alternate
+/// (C(a, n) = a(a − 1)…(a − n + 1)/n!), so the truncation error is at most
+/// (a/8)|x|⁸/(1 − |x|), below 1.6e-8 of the value a·x(1 − |x|) at |x| = 0.1: under f32
+/// rounding. That is more accurate than the `powf` form, which rounds 1 + x and loses the
+/// leading digits in the subtraction of 1 (an absolute error of about 1 ulp(1) = 1.2e-7, i.e.
+/// 1e-5 of the value at x = 0.01). It matters for speed: the shallow tanks of wave cases
+/// (coefsound 10, h/d ≈ 0.1-0.2) have |x| up to a few 1e-2, where a narrower series sent
+/// every pair to `powf` (19% of a uniform piston run) and the pair loop off its batched form.
+/// Otherwise `powf`.
 #[inline(always)]
 pub fn pow1p_minus1(x: f32, a: f32) -> f32 {
-    if x.abs() < 1e-2 {
+    if x.abs() < SERIES_BOUND && a > 0.0 && a <= 1.0 {
         pow1p_minus1_series(x, a)
     } else {
         (1.0 + x).powf(a) - 1.0
     }
 }
 
-/// The series branch of [`pow1p_minus1`] alone (valid for |x| < 1e-2).
+/// The series branch of [`pow1p_minus1`] alone (valid for |x| < [`SERIES_BOUND`], 0 < a ≤ 1).
 #[inline(always)]
 fn pow1p_minus1_series(x: f32, a: f32) -> f32 {
     pow1p_minus1_series_with(x, a, series_coeffs(a))
 }
 
-/// Coefficients a(a − 1)/2 and a(a − 1)(a − 2)/6 of the binomial series of (1 + x)^a − 1.
+/// The binomial coefficients C(a, n) of (1 + x)^a − 1 for n = 2 ..= [`SERIES_DEGREE`]:
+/// C(a, n) = C(a, n − 1)·(a − n + 1)/n, from C(a, 1) = a.
 #[inline(always)]
-pub fn series_coeffs(a: f32) -> [f32; 2] {
-    let c2 = a * (a - 1.0) * 0.5;
-    let c3 = c2 * (a - 2.0) * (1.0 / 3.0);
-    [c2, c3]
+pub fn series_coeffs(a: f32) -> SeriesCoeffs {
+    let mut c: SeriesCoeffs = [0.0; SERIES_DEGREE - 1];
+    let mut prev = a;
+    for (k, ck) in c.iter_mut().enumerate() {
+        let n = (k + 2) as f32;
+        prev *= (a - n + 1.0) / n;
+        *ck = prev;
+    }
+    c
 }
 
-/// The series with its coefficients given (the same operations as [`pow1p_minus1_series`]).
+/// The series with its coefficients given (Horner's scheme; the same operations as
+/// [`pow1p_minus1_series`]).
 #[inline(always)]
-fn pow1p_minus1_series_with(x: f32, a: f32, [c2, c3]: [f32; 2]) -> f32 {
-    x * (a + x * (c2 + x * c3))
+fn pow1p_minus1_series_with(x: f32, a: f32, c: SeriesCoeffs) -> f32 {
+    let mut s = c[SERIES_DEGREE - 2];
+    for &ck in c[..SERIES_DEGREE - 2].iter().rev() {
+        s = ck + x * s;
+    }
+    x * (a + x * s)
 }
 
 #[inline(always)]
@@ -370,18 +402,21 @@ mod tests {
 
     #[test]
     fn binomial_series_matches_powf() {
-        for x in [1e-6f32, 1e-4, 5e-3, -5e-3, 2e-2] {
-            let a = 1.0 / 7.0;
-            let exact = (1.0f64 + x as f64).powf(a as f64) - 1.0;
-            let got = pow1p_minus1(x, a) as f64;
-            // Series range: f32 rounding of the result itself. powf range (|x| >= 1e-2): the
-            // subtraction of 1 from an f32 near 1 leaves an absolute error of ~1 ulp(1) = 1.2e-7.
-            let tol = if x.abs() < 1e-2 {
-                2e-7 * exact.abs()
-            } else {
-                2.4e-7
-            };
-            assert!((got - exact).abs() <= tol, "x={x}: {got} vs {exact}");
+        for a in [1.0f32 / 7.0, 1.0 / 3.0, 0.5, 1.0] {
+            for x in [1e-6f32, 1e-4, 5e-3, -5e-3, 2e-2, -3e-2, 0.0999, -0.0999, 0.15] {
+                let exact = (1.0f64 + x as f64).powf(a as f64) - 1.0;
+                let got = pow1p_minus1(x, a) as f64;
+                // Series range (|x| < 0.1): a few roundings of the f32 Horner sum, 3e-7 of the
+                // value (the truncation error is < 1.6e-8 of it). powf range: the
+                // subtraction of 1 from an f32 near 1 leaves an absolute error of about
+                // 1 ulp(1) = 1.2e-7, and 1 + x itself is rounded (a·ulp(1)).
+                let tol = if x.abs() < SERIES_BOUND {
+                    3e-7 * exact.abs()
+                } else {
+                    2.4e-7
+                };
+                assert!((got - exact).abs() <= tol, "a={a} x={x}: {got} vs {exact}");
+            }
         }
     }
 }
