@@ -403,7 +403,9 @@ mod tests {
     #[test]
     fn binomial_series_matches_powf() {
         for a in [1.0f32 / 7.0, 1.0 / 3.0, 0.5, 1.0] {
-            for x in [1e-6f32, 1e-4, 5e-3, -5e-3, 2e-2, -3e-2, 0.0999, -0.0999, 0.15] {
+            for x in [
+                1e-6f32, 1e-4, 5e-3, -5e-3, 2e-2, -3e-2, 0.0999, -0.0999, 0.15,
+            ] {
                 let exact = (1.0f64 + x as f64).powf(a as f64) - 1.0;
                 let got = pow1p_minus1(x, a) as f64;
                 // Series range (|x| < 0.1): a few roundings of the f32 Horner sum, 3e-7 of the
