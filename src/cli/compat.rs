@@ -10,6 +10,7 @@ use std::path::PathBuf;
 
 pub const USAGE: &str = "\
 Usage: surge compat [--quick|--full] [--out DIR] [--shared DIR] [--work DIR] [--keep] [--only PART]
+                    [--option NAME[,NAME...]]
 
   --quick        the CI tier (default): coarse resolutions, a few minutes
   --full         the full tier: finer resolutions, longer stability runs, all run scripts
@@ -18,6 +19,8 @@ Usage: surge compat [--quick|--full] [--out DIR] [--shared DIR] [--work DIR] [--
   --work DIR     scratch folder for the runs (default DIR/work, removed at the end unless --keep)
   --keep         keep every generated case and run output
   --only PART    run only 'accuracy', 'stability', 'dropin' or one case by name
+  --option LIST  accuracy cases: run only these execution options of the tier (comma-separated
+                 names of the report: baseline, kgc1, kgc2, vr, vr+kgc, vr-lagrangian)
 
 Cases on request run only when named with --only, never in a whole tier (hours of CPU):
   cavity400_talk  lid-driven cavity, Re 400, at the talk's dp 0.01 / 0.007 / 0.005 to 30 s
@@ -26,6 +29,7 @@ Cases on request run only when named with --only, never in a whole tier (hours o
 pub fn run(argv: &[String]) -> Result<()> {
     let mut tier = Tier::Quick;
     let (mut out, mut shared, mut work, mut only) = (None, None, None, None);
+    let mut options: Option<Vec<String>> = None;
     let mut keep = false;
     let mut it = argv.iter();
     while let Some(a) = it.next() {
@@ -41,6 +45,21 @@ pub fn run(argv: &[String]) -> Result<()> {
             "--shared" => shared = Some(PathBuf::from(val("--shared")?)),
             "--work" => work = Some(PathBuf::from(val("--work")?)),
             "--only" => only = Some(val("--only")?),
+            "--option" => {
+                let list = val("--option")?;
+                let names: Vec<String> = list.split(',').map(|n| n.trim().to_string()).collect();
+                let known: Vec<&str> = crate::compat::registry::options(Tier::Full)
+                    .iter()
+                    .map(|o| o.name)
+                    .collect();
+                if let Some(bad) = names.iter().find(|n| !known.contains(&n.as_str())) {
+                    return Err(Error::Usage(format!(
+                        "compat: --option: unknown execution option '{bad}' (known: {})\n\n{USAGE}",
+                        known.join(", ")
+                    )));
+                }
+                options = Some(names);
+            }
             "--keep" => keep = true,
             "-h" | "--help" => {
                 println!("{USAGE}");
@@ -76,6 +95,7 @@ pub fn run(argv: &[String]) -> Result<()> {
         work: abs(work.clone())?,
         tier,
         keep,
+        options,
         log: &log,
     };
     let res = run_suite(&env, only.as_deref())?;

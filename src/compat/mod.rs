@@ -91,6 +91,8 @@ pub struct Env<'a> {
     pub tier: Tier,
     /// Keep run outputs (Part files) instead of deleting each after it is measured.
     pub keep: bool,
+    /// Accuracy cases run only these execution options of the tier (`--option`; None: all).
+    pub options: Option<Vec<String>>,
     pub log: &'a (dyn Fn(&str) + Sync),
 }
 

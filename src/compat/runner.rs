@@ -93,6 +93,7 @@ fn write_definition(
     case: &AccuracyCase,
     source: Source,
     dp: f64,
+    vr: Option<&str>,
     dir: &Path,
 ) -> Result<PathBuf> {
     let (name, text) = match source {
@@ -107,6 +108,10 @@ fn write_definition(
                 .unwrap_or_default();
             (stem.trim_end_matches("_Def.xml").to_string(), t)
         }
+    };
+    let text = match vr {
+        Some(v) => super::xmledit::set_parameter(&text, "VariableResolution", v)?,
+        None => text,
     };
     let stem = dir.join(format!("{name}_Def"));
     crate::io::atomic::write_atomic(&stem.with_extension("xml"), text.as_bytes())?;
@@ -141,46 +146,64 @@ pub fn run_accuracy_case(env: &Env, case: &AccuracyCase) -> Result<Vec<Row>> {
         };
         // The generated case of each definition, made once per dp: Ok(path) or the status
         // that every option run on it gets.
-        let generate =
-            |source: Source, sub: &str| -> Result<std::result::Result<PathBuf, Status>> {
-                let gdir = dir.join(sub);
-                std::fs::create_dir_all(&gdir).map_err(|e| Error::io(&gdir, e))?;
-                let def = match write_definition(env, case, source, dp, &gdir) {
-                    Ok(d) => d,
-                    Err(e) => return Ok(Err(Status::Failed(format!("case definition: {e}")))),
-                };
-                let gen_out = gdir.join("Case");
-                let g = exec(
-                    &env.surge,
-                    &[
-                        "gencase".into(),
-                        def.display().to_string(),
-                        gen_out.display().to_string(),
-                        format!("-dp:{dp}"),
-                    ],
-                    &gdir,
-                )?;
-                let gs = classify(&g, &[]);
-                if gs != Status::Ok {
-                    (env.log)(&format!(
-                        "  {} dp={dp}: gencase ({sub}) {}",
-                        case.name,
-                        gs.word()
-                    ));
-                    return Ok(Err(gs));
-                }
-                Ok(Ok(gen_out))
+        // `vr`: the VariableResolution value the definition is generated with (None: as it
+        // is), so that the band is relaxed for the scheme that runs it (docs/vr.md §9.2).
+        let generate = |source: Source,
+                        sub: &str,
+                        vr: Option<&str>|
+         -> Result<std::result::Result<PathBuf, Status>> {
+            let gdir = dir.join(sub);
+            std::fs::create_dir_all(&gdir).map_err(|e| Error::io(&gdir, e))?;
+            let def = match write_definition(env, case, source, dp, vr, &gdir) {
+                Ok(d) => d,
+                Err(e) => return Ok(Err(Status::Failed(format!("case definition: {e}")))),
             };
-        let main_gen = generate(case.source, "gen")?;
-        let mut vr_gen = None;
+            let gen_out = gdir.join("Case");
+            let g = exec(
+                &env.surge,
+                &[
+                    "gencase".into(),
+                    def.display().to_string(),
+                    gen_out.display().to_string(),
+                    format!("-dp:{dp}"),
+                ],
+                &gdir,
+            )?;
+            let gs = classify(&g, &[]);
+            if gs != Status::Ok {
+                (env.log)(&format!(
+                    "  {} dp={dp}: gencase ({sub}) {}",
+                    case.name,
+                    gs.word()
+                ));
+                return Ok(Err(gs));
+            }
+            Ok(Ok(gen_out))
+        };
+        let main_gen = generate(case.source, "gen", None)?;
+        // The VR definition as it is (Eulerian) and made Lagrangian, each generated once.
+        let mut vr_gen = [None, None];
         for opt in case.options(env.tier) {
+            if env
+                .options
+                .as_ref()
+                .is_some_and(|o| !o.iter().any(|n| n == opt.name))
+            {
+                continue;
+            }
             let is_vr = opt.args.iter().any(|a| a.starts_with("-vr"));
             let gen_out = match (is_vr, case.vr_source) {
                 (true, Some(src)) => {
-                    if vr_gen.is_none() {
-                        vr_gen = Some(generate(src, "gen_vr")?);
+                    let lagrangian = opt.args.contains(&"-vr:lagrangian");
+                    let k = usize::from(lagrangian);
+                    if vr_gen[k].is_none() {
+                        vr_gen[k] = Some(if lagrangian {
+                            generate(src, "gen_vr_lagrangian", Some("2"))?
+                        } else {
+                            generate(src, "gen_vr", None)?
+                        });
                     }
-                    vr_gen
+                    vr_gen[k]
                         .clone()
                         .unwrap_or_else(|| Err(Status::Failed("internal".into())))
                 }
