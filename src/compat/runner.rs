@@ -41,6 +41,20 @@ impl Outcome {
     }
 }
 
+/// `surge gencase DEF OUT -dp:DP` run in `cwd`.
+pub fn gencase(env: &Env, def: &Path, out: &Path, dp: f64, cwd: &Path) -> Result<Outcome> {
+    exec(
+        &env.surge,
+        &[
+            "gencase".into(),
+            def.display().to_string(),
+            out.display().to_string(),
+            format!("-dp:{dp}"),
+        ],
+        cwd,
+    )
+}
+
 /// Runs `exe args` in `cwd` with no standard input; the wall time is measured here.
 pub fn exec(exe: &Path, args: &[String], cwd: &Path) -> Result<Outcome> {
     let t0 = Instant::now();
@@ -159,16 +173,7 @@ pub fn run_accuracy_case(env: &Env, case: &AccuracyCase) -> Result<Vec<Row>> {
                 Err(e) => return Ok(Err(Status::Failed(format!("case definition: {e}")))),
             };
             let gen_out = gdir.join("Case");
-            let g = exec(
-                &env.surge,
-                &[
-                    "gencase".into(),
-                    def.display().to_string(),
-                    gen_out.display().to_string(),
-                    format!("-dp:{dp}"),
-                ],
-                &gdir,
-            )?;
+            let g = gencase(env, &def, &gen_out, dp, &gdir)?;
             let gs = classify(&g, &[]);
             if gs != Status::Ok {
                 (env.log)(&format!(

@@ -5,7 +5,7 @@
 //! supported is "not available".
 
 use super::parts::{Snapshot, read_parts};
-use super::runner::{classify, exec};
+use super::runner::{classify, exec, gencase};
 use super::xmledit::{set_attr, set_parameter};
 use super::{Env, Status, Tier};
 use crate::error::{Error, Result};
@@ -397,16 +397,7 @@ pub fn run_stability_case(env: &Env, case: &StabilityCase) -> Result<StabilityRo
         Tier::Full => case.dp_full,
     };
     let gen_out = dir.join("gen").join("Case");
-    let g = exec(
-        &env.surge,
-        &[
-            "gencase".into(),
-            def.display().to_string(),
-            gen_out.display().to_string(),
-            format!("-dp:{dp}"),
-        ],
-        &dir,
-    )?;
+    let g = gencase(env, &def, &gen_out, dp, &dir)?;
     match classify(&g, &[]) {
         Status::Ok => {}
         s @ Status::NotAvailable(_) => {
