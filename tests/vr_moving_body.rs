@@ -269,10 +269,10 @@ fn moving_body_across_a_transition_band_stays_stable() {
     // hydrostatic density became a series (sph::physics::pow1p_minus1, a change of f32
     // rounding only) the trajectories differ, and one particle (Idp 635) sinks through the
     // coarse floor at x = 0.63 m and leaves the domain at t = 1.40 s. It is a particle of the
-    // band next to the body whose calibrated mass coefficient is about 0.48 (0.374 kg/m at
-    // t = 0 where the map gives about 0.78): carried into the coarse region it has half its
-    // neighbours' mass, and the coarse DBC floor (rows 0.05 m apart) does not hold it
-    // (docs/vr.md §7, "Known defect"). Two or more would be a new failure.
+    // band next to the body whose calibrated mass is 0.374 kg/m at t = 0, 0.48 of the 0.776
+    // of its neighbour at the same x 0.025 m above (Idp 288): carried into the coarse region
+    // it has about half its neighbours' mass, and the coarse DBC floor (rows 0.05 m apart)
+    // does not hold it (docs/vr.md §7, "Known defect"). Two or more would be a new failure.
     let excluded = vr.nfluid - last.fluid().count() as u64;
     assert!(excluded <= 1, "{excluded} excluded: {report}");
     assert_eq!(inside, 0, "{report}");

@@ -47,18 +47,7 @@ pub fn run(argv: &[String]) -> Result<()> {
             "--only" => only = Some(val("--only")?),
             "--option" => {
                 let list = val("--option")?;
-                let names: Vec<String> = list.split(',').map(|n| n.trim().to_string()).collect();
-                let known: Vec<&str> = crate::compat::registry::options(Tier::Full)
-                    .iter()
-                    .map(|o| o.name)
-                    .collect();
-                if let Some(bad) = names.iter().find(|n| !known.contains(&n.as_str())) {
-                    return Err(Error::Usage(format!(
-                        "compat: --option: unknown execution option '{bad}' (known: {})\n\n{USAGE}",
-                        known.join(", ")
-                    )));
-                }
-                options = Some(names);
+                options = Some(list.split(',').map(|n| n.trim().to_string()).collect());
             }
             "--keep" => keep = true,
             "-h" | "--help" => {
@@ -71,6 +60,9 @@ pub fn run(argv: &[String]) -> Result<()> {
                 )));
             }
         }
+    }
+    if let Some(names) = &options {
+        check_options(names, tier)?;
     }
     let out = out.unwrap_or_else(|| {
         PathBuf::from(match tier {
@@ -120,6 +112,31 @@ pub fn run(argv: &[String]) -> Result<()> {
     }
 }
 
+/// Every name of `--option` is an execution option the tier runs (else nothing of it would run).
+fn check_options(names: &[String], tier: Tier) -> Result<()> {
+    let name_list = |t: Tier| -> Vec<&str> {
+        crate::compat::registry::options(t)
+            .iter()
+            .map(|o| o.name)
+            .collect()
+    };
+    let (in_tier, known) = (name_list(tier), name_list(Tier::Full));
+    for n in names {
+        if !in_tier.contains(&n.as_str()) {
+            let why = if known.contains(&n.as_str()) {
+                "is not run in the quick tier (use --full)"
+            } else {
+                "is not an execution option"
+            };
+            return Err(Error::Usage(format!(
+                "compat: --option: '{n}' {why} (the tier's: {})\n\n{USAGE}",
+                in_tier.join(", ")
+            )));
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     #[test]
@@ -133,5 +150,21 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn option_filter_names_only_options_of_the_tier() {
+        use super::{Tier, check_options};
+        let v = |n: &[&str]| n.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        assert!(check_options(&v(&["vr-lagrangian", "baseline"]), Tier::Full).is_ok());
+        assert!(check_options(&v(&["baseline"]), Tier::Quick).is_ok());
+        let e = check_options(&v(&["kgc1"]), Tier::Quick)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("'kgc1' is not run in the quick tier"), "{e}");
+        let e = check_options(&v(&["vr-ulrich"]), Tier::Full)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("'vr-ulrich' is not an execution option"), "{e}");
     }
 }

@@ -11,6 +11,7 @@ use super::{Env, Row, Status};
 use crate::cli::shims::NOT_PROVIDED_MARK;
 use crate::error::{Error, Result};
 use crate::io::solver_case::load_case;
+use crate::vr::scheme::VrScheme;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::Instant;
@@ -107,7 +108,7 @@ fn write_definition(
     case: &AccuracyCase,
     source: Source,
     dp: f64,
-    vr: Option<&str>,
+    vr: Option<VrScheme>,
     dir: &Path,
 ) -> Result<PathBuf> {
     let (name, text) = match source {
@@ -124,7 +125,9 @@ fn write_definition(
         }
     };
     let text = match vr {
-        Some(v) => super::xmledit::set_parameter(&text, "VariableResolution", v)?,
+        Some(v) => {
+            super::xmledit::set_parameter(&text, "VariableResolution", &v.parameter().to_string())?
+        }
         None => text,
     };
     let stem = dir.join(format!("{name}_Def"));
@@ -160,11 +163,12 @@ pub fn run_accuracy_case(env: &Env, case: &AccuracyCase) -> Result<Vec<Row>> {
         };
         // The generated case of each definition, made once per dp: Ok(path) or the status
         // that every option run on it gets.
-        // `vr`: the VariableResolution value the definition is generated with (None: as it
-        // is), so that the band is relaxed for the scheme that runs it (docs/vr.md §9.2).
+        // `vr`: the scheme whose VariableResolution value the definition is generated with
+        // (None: as it is), so that the band is relaxed for the scheme that runs it
+        // (docs/vr.md §9.2).
         let generate = |source: Source,
                         sub: &str,
-                        vr: Option<&str>|
+                        vr: Option<VrScheme>|
          -> Result<std::result::Result<PathBuf, Status>> {
             let gdir = dir.join(sub);
             std::fs::create_dir_all(&gdir).map_err(|e| Error::io(&gdir, e))?;
@@ -186,8 +190,8 @@ pub fn run_accuracy_case(env: &Env, case: &AccuracyCase) -> Result<Vec<Row>> {
             Ok(Ok(gen_out))
         };
         let main_gen = generate(case.source, "gen", None)?;
-        // The VR definition as it is (Eulerian) and made Lagrangian, each generated once.
-        let mut vr_gen = [None, None];
+        // The VR definition generated for each scheme an option runs, once per scheme.
+        let mut vr_gen: Vec<(VrScheme, std::result::Result<PathBuf, Status>)> = Vec::new();
         for opt in case.options(env.tier) {
             if env
                 .options
@@ -196,21 +200,22 @@ pub fn run_accuracy_case(env: &Env, case: &AccuracyCase) -> Result<Vec<Row>> {
             {
                 continue;
             }
-            let is_vr = opt.args.iter().any(|a| a.starts_with("-vr"));
-            let gen_out = match (is_vr, case.vr_source) {
-                (true, Some(src)) => {
-                    let lagrangian = opt.args.contains(&"-vr:lagrangian");
-                    let k = usize::from(lagrangian);
-                    if vr_gen[k].is_none() {
-                        vr_gen[k] = Some(if lagrangian {
-                            generate(src, "gen_vr_lagrangian", Some("2"))?
-                        } else {
-                            generate(src, "gen_vr", None)?
-                        });
-                    }
-                    vr_gen[k]
-                        .clone()
-                        .unwrap_or_else(|| Err(Status::Failed("internal".into())))
+            let scheme = opt
+                .args
+                .iter()
+                .find_map(|a| a.strip_prefix("-vr:"))
+                .and_then(VrScheme::from_option);
+            let gen_out = match (scheme, case.vr_source) {
+                (Some(scheme), Some(src)) => {
+                    let k = match vr_gen.iter().position(|(s, _)| *s == scheme) {
+                        Some(k) => k,
+                        None => {
+                            let sub = format!("gen_vr_{}", scheme.name().to_ascii_lowercase());
+                            vr_gen.push((scheme, generate(src, &sub, Some(scheme))?));
+                            vr_gen.len() - 1
+                        }
+                    };
+                    vr_gen[k].1.clone()
                 }
                 _ => main_gen.clone(),
             };

@@ -23,6 +23,16 @@ impl VrScheme {
         }
     }
 
+    /// The scheme a `-vr:` value names: `eulerian` or `lagrangian` (any case), or the
+    /// parameter's value 1 or 2; None for anything else (`off` included).
+    pub fn from_option(v: &str) -> Option<VrScheme> {
+        match v.trim().to_ascii_lowercase().as_str() {
+            "eulerian" | "1" => Some(VrScheme::Eulerian),
+            "lagrangian" | "2" => Some(VrScheme::Lagrangian),
+            _ => None,
+        }
+    }
+
     /// Its `VariableResolution` value.
     pub fn parameter(self) -> i32 {
         match self {
@@ -55,5 +65,10 @@ mod tests {
             assert_eq!(VrScheme::from_parameter(s.parameter()), Some(s));
         }
         assert_eq!(VrScheme::from_parameter(0), None);
+        for s in [VrScheme::Eulerian, VrScheme::Lagrangian] {
+            assert_eq!(VrScheme::from_option(&s.name().to_uppercase()), Some(s));
+            assert_eq!(VrScheme::from_option(&s.parameter().to_string()), Some(s));
+        }
+        assert_eq!(VrScheme::from_option("off"), None);
     }
 }

@@ -387,17 +387,18 @@ pub fn parse_args(argv: &[String]) -> Result<Option<RunOptions>> {
     // select surge's Eulerian scheme; `-vr:off` is the default.
     let vr = match a.get("vr") {
         None => a.has("vres").then_some(1),
-        Some(v) => match v.map(|s| s.trim().to_ascii_lowercase()).as_deref() {
-            Some("eulerian") | Some("1") => Some(1),
-            Some("lagrangian") | Some("2") => Some(2),
-            Some("off") | Some("0") => Some(0),
-            _ => {
-                return Err(Error::Usage(format!(
-                    "run: -vr: expected eulerian, lagrangian or off, found '{}'",
-                    v.unwrap_or("")
-                )));
+        Some(v) => {
+            let v = v.unwrap_or("");
+            match crate::vr::scheme::VrScheme::from_option(v) {
+                Some(scheme) => Some(scheme.parameter()),
+                None if matches!(v.trim().to_ascii_lowercase().as_str(), "off" | "0") => Some(0),
+                None => {
+                    return Err(Error::Usage(format!(
+                        "run: -vr: expected eulerian, lagrangian or off, found '{v}'"
+                    )));
+                }
             }
-        },
+        }
     };
     if a.has("vres") {
         notes.push(
