@@ -179,15 +179,16 @@ fn moving_body_in_a_refined_box_stays_stable() {
     eprintln!("{report}");
     // Bounded: no fluid particle faster than free fall over the whole depth plus the body's
     // peak speed, sqrt(2 g H) + 0.377 = 4.21 m/s (the potential energy of the still water and
-    // the body are the only sources; a blow-up exceeds it at once). Measured: VR 2.34 m/s,
+    // the body are the only sources; a blow-up exceeds it at once). Measured: VR 0.84 m/s,
     // uniform 1.96 m/s (the start-up of the hydrostatic state at the walls and the body's
-    // corners, in both runs).
+    // corners; VR 2.34 m/s before the band's walls were calibrated, docs/vr.md §4.1).
     assert!(vmax_vr < FREE_FALL_BOUND, "{report}");
     // The energy the body and the start-up put into the water stays of the uniform fine run's
-    // order: peak kinetic energy within 3x of it. Measured (CI-sized case): VR 2.0x the
-    // uniform peak and 2.4x its mean; the VR water is more agitated (its start-up across the
-    // transition band settles with more motion, docs/vr.md §7), but it does not grow: a
-    // growing instability is orders of magnitude off.
+    // order: peak kinetic energy within 3x of it. Measured (CI-sized case): VR 1.48x the
+    // uniform peak and 1.85x its mean (2.0x and 2.4x before the band's walls were
+    // calibrated); the VR water is more agitated (its start-up across the transition band
+    // settles with more motion, docs/vr.md §7), but it does not grow: a growing instability
+    // is orders of magnitude off.
     let r = peak(&ke_vr) / peak(&ke_u);
     assert!(r < 3.0, "peak kinetic energy ratio {r}: {report}");
 }
@@ -265,17 +266,14 @@ fn moving_body_across_a_transition_band_stays_stable() {
         vr.np, vr.nfluid, vr.wall_s, inside
     );
     eprintln!("{report}");
-    // At most one particle excluded. Measured: none until 2026-12-22; since the DDT's
-    // hydrostatic density became a series (sph::physics::pow1p_minus1, a change of f32
-    // rounding only) the trajectories differ, and one particle (Idp 635) sinks through the
-    // coarse floor at x = 0.63 m and leaves the domain at t = 1.40 s. It is a particle of the
-    // band next to the body whose calibrated mass is 0.374 kg/m at t = 0, 0.48 of the 0.776
-    // of its neighbour at the same x 0.025 m above (Idp 288): carried into the coarse region
-    // it has about half its neighbours' mass, and the coarse DBC floor (rows 0.05 m apart)
-    // does not hold it (docs/vr.md §7, "Known defect"). Two or more would be a new failure.
+    // No particle excluded. On 2026-12-22 one was (Idp 635 sank through the coarse floor
+    // at x = 0.63 m): the calibration then fitted only the fluid's masses, and next to the
+    // body's dithered rows it gave them 0.3-0.5 m(x). With the boundary particles of the band
+    // calibrated too (docs/vr.md §4.1) the fluid's ratios m/m(x) are 0.60-1.15 and none is
+    // lost.
     let excluded = vr.nfluid - last.fluid().count() as u64;
-    assert!(excluded <= 1, "{excluded} excluded: {report}");
+    assert_eq!(excluded, 0, "{excluded} excluded: {report}");
     assert_eq!(inside, 0, "{report}");
-    // Bounded as in the test above (measured 2.48 m/s).
+    // Bounded as in the test above (measured 1.24 m/s; 2.48 m/s before the walls' calibration).
     assert!(vmax_vr < FREE_FALL_BOUND, "{report}");
 }

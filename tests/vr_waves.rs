@@ -262,7 +262,8 @@ fn lagrangian_waves_along_the_box_follow_the_uniform_fine_run() {
     // Tolerance 12% rms, 25% at one gauge: the uniform run at the coarse dp 0.05 m differs from
     // the fine one by about 5% rms (its deeper water's viscous decay, 2.4 rows per wave height),
     // and the VR run's coarse water under the band is that dp; the surface found at a gauge is
-    // noisy by about 1 mm (1.7% of H). Measured: 8.9% rms, 15.2% at x = 0.2 m. The Eulerian scheme's partial
+    // noisy by about 1 mm (1.7% of H). Measured: 8.8% rms, 17.6% at x = 1.3 m (8.9%, 15.2%
+    // at x = 0.2 m before the band's walls were calibrated, docs/vr.md §4.1). The Eulerian scheme's partial
     // standing wave (R about 0.5 at the box end, docs/vr.md §9.1) is 30% rms, 63% at a node
     // (MeasureTool on the same runs).
     assert!(rms < 0.12 && max < 0.25, "rms {rms:.3}, largest {max:.3}");

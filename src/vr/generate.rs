@@ -177,7 +177,6 @@ pub fn generate_eulerian(case: &CaseDef) -> Result<VrCase> {
         &kept,
         &hvar,
         &mut mass,
-        fluid_begin,
         two_d,
         map.h_max(),
         map.rhop0 * gamma,
@@ -312,19 +311,21 @@ pub(super) fn summation(
 const SWEEPS: usize = 10;
 
 /// Summation-density calibration of the masses (docs/vr.md §4.1): the dithered band holds the
-/// map's number density only on average, so where a fluid particle's summation density
+/// map's number density only on average, so where a particle's summation density
 /// `ρ_i = Σ_j m_j W(r_ij, h̄_ij)` (fluid and boundary neighbours) differs from the uniform
 /// lattice's value `ρ0·Γ` it is scaled, `m_i ← m_i·ρ0Γ/ρ_i` (Jacobi sweeps). Γ = the lattice sum
-/// `Σ_k W(|k|dp, h)·dp^d` of the case's h/dp (the same for every level). Only fluid particles
-/// whose support sees a change of the map take part, and a sum below 0.9·ρ0Γ (a kernel
-/// truncated by the free surface) is left alone, so uniform regions keep m(x) exactly. The
-/// solver keeps the ratio `c_i = m_i/m(x_i)` of every particle (`Mass` / map) as it moves.
-#[allow(clippy::too_many_arguments)]
+/// `Σ_k W(|k|dp, h)·dp^d` of the case's h/dp (the same for every level). Every particle whose
+/// support sees a change of the map takes part, boundary particles included: a wall or body in
+/// the band is dithered like the fluid, and with only the fluid calibrated the fluid next to it
+/// made up for the wall's local excess of particles (down to 0.3 m(x) next to a dithered floor;
+/// one such particle, carried off by a moving body, sank through a coarse floor). A sum below
+/// 0.9·ρ0Γ (a kernel truncated by the free surface or a wall's outer rows) is left alone, so
+/// uniform regions keep m(x) exactly. The solver keeps the ratio `c_i = m_i/m(x_i)` of every
+/// fluid particle (`Mass` / map) as it moves; boundary particles keep their `Mass`.
 fn calibrate_masses(
     pos: &[[f64; 3]],
     h: &[f32],
     mass: &mut [f64],
-    fluid_begin: usize,
     two_d: bool,
     h_max: f64,
     target: f64,
@@ -349,7 +350,7 @@ fn calibrate_masses(
                     v = true;
                 }
             });
-            i >= fluid_begin && v
+            v
         })
         .collect();
     for _ in 0..SWEEPS {
