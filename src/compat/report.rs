@@ -1,5 +1,5 @@
 //! The suite's outputs: `error_vs_runtime.csv` (one row per run), `error_vs_runtime.png`
-//! (log-log error against wall time, one line per option per case, src/plot) and `report.md`
+//! (log-log error against wall time, a panel per case with a line per option, src/plot) and `report.md`
 //! (observed convergence orders, the best option at each run-time budget, the stability tier and
 //! the drop-in scripts). All files are written atomically.
 
@@ -100,35 +100,47 @@ pub fn best_within<'a>(rows: &'a [Row], case: &str, budget: f64) -> Option<&'a R
         .min_by(|a, b| a.error.total_cmp(&b.error))
 }
 
-/// The chart of error against wall time (one line per option per case).
-pub fn chart(rows: &[Row]) -> Chart {
-    let mut c = Chart::new(
-        "surge compat: error against run time",
-        Axis::log("wall time of surge run [s]"),
-        Axis::log("error (each case's own measure)"),
-    );
-    let mut i = 0;
-    let mut seen: Vec<(String, String)> = Vec::new();
+/// The charts of error against wall time: one panel per case (in the order the cases ran),
+/// one line per option, each option in the same colour in every panel (its place in
+/// [`registry::OPTIONS`](super::registry::OPTIONS)).
+pub fn charts(rows: &[Row]) -> Vec<Chart> {
+    let mut cases: Vec<&str> = Vec::new();
     for r in rows.iter().filter(|r| r.status == Status::Ok) {
-        let key = (r.case.clone(), r.option.clone());
-        if seen.contains(&key) {
-            continue;
+        if !cases.contains(&r.case.as_str()) {
+            cases.push(&r.case);
         }
-        seen.push(key);
-        let mut pts: Vec<(f64, f64)> = ok_rows(rows, &r.case, &r.option)
-            .iter()
-            .map(|q| (q.wall_s, q.error))
-            .collect();
-        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-        c.push(
-            Series::line(format!("{} / {}", r.case, r.option), pts)
-                .with_markers()
-                .with_color(palette(i)),
-        );
-        i += 1;
     }
-    c
+    cases
+        .iter()
+        .map(|&case| {
+            let mut c = Chart::new(
+                case,
+                Axis::log("wall time of surge run [s]"),
+                Axis::log("error (the case's measure)"),
+            );
+            for (k, opt) in super::registry::OPTIONS.iter().enumerate() {
+                let mut pts: Vec<(f64, f64)> = ok_rows(rows, case, opt.name)
+                    .iter()
+                    .map(|q| (q.wall_s, q.error))
+                    .collect();
+                if pts.is_empty() {
+                    continue;
+                }
+                pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+                c.push(
+                    Series::line(opt.name, pts)
+                        .with_markers()
+                        .with_color(palette(k)),
+                );
+            }
+            c
+        })
+        .collect()
 }
+
+/// Columns of panels in `error_vs_runtime.png`, and the size of one panel in pixels.
+const PANEL_COLS: usize = 3;
+const PANEL_SIZE: (u32, u32) = (640, 480);
 
 fn fmt_s(v: f64) -> String {
     if v.is_finite() {
@@ -376,7 +388,11 @@ pub fn write_all(dir: &Path, res: &SuiteResult, tier: Tier, cmd: &str) -> Result
         &dir.join("error_vs_runtime.csv"),
         csv_text(&res.rows).as_bytes(),
     )?;
-    crate::plot::write_png(&chart(&res.rows), &dir.join("error_vs_runtime.png"))?;
+    let panels = charts(&res.rows);
+    let cols = PANEL_COLS.min(panels.len()).max(1);
+    let nrows = panels.len().div_ceil(cols).max(1) as u32;
+    let size = (PANEL_SIZE.0 * cols as u32, PANEL_SIZE.1 * nrows);
+    crate::plot::write_png_panels(&panels, cols, size, &dir.join("error_vs_runtime.png"))?;
     write_atomic(&dir.join("report.md"), markdown(res, tier, cmd).as_bytes())?;
     Ok(())
 }
@@ -398,6 +414,33 @@ mod tests {
             status: Status::Ok,
             detail: String::new(),
         }
+    }
+
+    #[test]
+    fn one_panel_per_case_and_one_colour_per_option() {
+        let mut rows = vec![
+            row("baseline", 0.1, 1.0, 0.3),
+            row("kgc1", 0.1, 2.0, 0.2),
+            row("baseline", 0.05, 8.0, 0.1),
+        ];
+        let mut other = row("kgc1", 0.1, 3.0, 0.4);
+        other.case = "d".into();
+        rows.push(other);
+        let mut failed = row("kgc2", 0.1, 3.0, 0.4);
+        failed.status = Status::Failed("blow-up".into());
+        rows.push(failed);
+        let p = charts(&rows);
+        assert_eq!(
+            p.iter().map(|c| c.title.as_str()).collect::<Vec<_>>(),
+            ["c", "d"]
+        );
+        let labels: Vec<&str> = p[0].series.iter().map(|s| s.label.as_str()).collect();
+        // A failed run draws nothing; the points of a line are sorted by wall time.
+        assert_eq!(labels, ["baseline", "kgc1"]);
+        assert_eq!(p[0].series[0].points, [(1.0, 0.3), (8.0, 0.1)]);
+        // kgc1 has the same colour in both panels.
+        assert_eq!(p[0].series[1].color, p[1].series[0].color);
+        assert_ne!(p[0].series[0].color, p[0].series[1].color);
     }
 
     #[test]

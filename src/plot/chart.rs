@@ -120,6 +120,53 @@ impl Chart {
     }
 }
 
+/// Tick values of a log axis over `lo..hi` (0 < lo < hi): the labelled ones and the grid
+/// lines. The labels are the coarsest of the mantissa sets {1}, {1, 2, 5}, {1, ..., 9} and
+/// {1, 1.5, ..., 9.5} per decade that gives at least three of them in the range (so that a
+/// range narrower than a decade is still labelled: plotters' own log ticks label only the
+/// powers of ten); the grid lines are the mantissas 1, ..., 9 (or the labels, if finer).
+pub fn log_ticks(lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
+    const SETS: [&[f64]; 4] = [
+        &[1.0],
+        &[1.0, 2.0, 5.0],
+        &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0],
+        &[
+            1.0, 1.5, 2.0, 2.5, 3.0, 3.5, 4.0, 4.5, 5.0, 5.5, 6.0, 6.5, 7.0, 7.5, 8.0, 8.5, 9.0,
+            9.5,
+        ],
+    ];
+    if !(lo > 0.0 && hi > lo && lo.is_finite() && hi.is_finite()) {
+        return (Vec::new(), Vec::new());
+    }
+    let within = |set: &[f64]| -> Vec<f64> {
+        let (d0, d1) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+        let mut v = Vec::new();
+        for d in d0..=d1 {
+            for &m in set {
+                // m·10^d, rounded through its decimal text so that labels read 0.3, not
+                // 0.30000000000000004.
+                let x: f64 = format!("{m}e{d}").parse().unwrap_or(m * 10f64.powi(d));
+                if x >= lo && x <= hi {
+                    v.push(x);
+                }
+            }
+        }
+        v
+    };
+    let labels = SETS
+        .iter()
+        .map(|s| within(s))
+        .find(|v| v.len() >= 3)
+        .unwrap_or_else(|| within(SETS[3]));
+    let grid = within(SETS[2]);
+    let grid = if grid.len() >= labels.len() {
+        grid
+    } else {
+        labels.clone()
+    };
+    (labels, grid)
+}
+
 /// Distinct colours for series (a colour-blind friendly set, repeated).
 pub fn palette(i: usize) -> (u8, u8, u8) {
     const P: [(u8, u8, u8); 10] = [
@@ -140,6 +187,23 @@ pub fn palette(i: usize) -> (u8, u8, u8) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn log_ticks_label_narrow_and_wide_ranges() {
+        // Four decades: the powers of ten; grid lines at every mantissa.
+        let (l, g) = log_ticks(0.05, 500.0);
+        assert_eq!(l, [0.1, 1.0, 10.0, 100.0]);
+        // 0.05-0.09, 0.1-0.9, 1-9, 10-90, 100-500.
+        assert_eq!(g.len(), 5 + 9 + 9 + 9 + 5, "{g:?}");
+        // Under a decade (a dam-break error 0.15-0.21): 0.15, 0.2 from the finest set.
+        let (l, _) = log_ticks(0.14, 0.22);
+        assert_eq!(l, [0.15, 0.2]);
+        let (l, _) = log_ticks(0.14, 0.5);
+        assert_eq!(l, [0.2, 0.3, 0.4, 0.5]);
+        let (l, _) = log_ticks(8.0, 60.0);
+        assert_eq!(l, [10.0, 20.0, 50.0]);
+        assert_eq!(log_ticks(0.0, 1.0), (vec![], vec![]));
+    }
 
     #[test]
     fn log_range_ignores_non_positive_values() {

@@ -12,4 +12,4 @@ pub mod csv;
 pub mod render;
 
 pub use chart::{Axis, Chart, Series, palette};
-pub use render::{render_rgb, write_png};
+pub use render::{render_panels_rgb, render_rgb, write_png, write_png_panels};
