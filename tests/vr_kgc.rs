@@ -194,7 +194,7 @@ fn refined_basin_with_kgc1_is_hydrostatic() {
 }
 
 #[test]
-#[ignore = "fails: with KGC 2 the refined basin at dp 1 is stable (none of 945 fluid particles excluded, rms speed at most 0.48 m/s) but not within the bounds: with the band relaxation of src/vr/relax.rs the transition section is 11.5% of rho0 g H off (coarse 2.13%, fine 1.60%; bound 6%), band drift 0.16 m (bound 0.2); before it 7.47% and 0.18 m with the carried coefficients, 4.55% and 0.21 m with same-evaluation ones: rounding-level changes of the state move it between these (docs/vr.md §8.3); with the previous symmetric pressure form it blew up from 0.4 s"]
+#[ignore = "fails: with KGC 2 the refined basin at dp 1 is stable (945 fluid particles, rms speed at most 0.46 m/s, fluid mass change -0.88% against a bound of 10.5%) but not within the bounds: with the band's boundary particles calibrated with the fluid (7661085) the transition section is 6.24% of rho0 g H off (coarse 1.97%, fine 0.90%; bound 6%), band drift 0.12 m (bound 0.2); with the band relaxation of src/vr/relax.rs before that 11.5% and 0.16 m; before it 7.47% and 0.18 m with the carried coefficients, 4.55% and 0.21 m with same-evaluation ones: rounding-level changes of the state move it between these (docs/vr.md §8.3); with the previous symmetric pressure form it blew up from 0.4 s"]
 fn refined_basin_with_kgc2_is_hydrostatic() {
     let b = basin(2);
     check(2, &b);

@@ -134,7 +134,7 @@ fn refined_piston_waves_follow_the_uniform_fine_run() {
 /// talk's VR + KGC wavemaker), against the same uniform fine run without it and with the same
 /// tolerances. `cargo test --release --test vr_waves -- --ignored --nocapture`.
 #[test]
-#[ignore = "fails: with -kgc:1 the VR wave height at the gauge is 0.0526 m against the uniform fine run's 0.0569 m (7.55% low, tolerance 5%), T 2.09% off (tolerance 3%), 1 fluid particle excluded (before the band's relaxation of src/vr/relax.rs: 6.8% low, T 3.8%; with same-evaluation coefficients 13.4% low and 4.95%); about 2.5 minutes"]
+#[ignore = "fails: with -kgc:1 the VR wave height at the gauge is 0.0530 m against the uniform fine run's 0.0559 m (5.10% low, tolerance 5%), T 1.90% off (tolerance 3%), 0 excluded, since the band's boundary particles are calibrated with the fluid (7661085; before: 7.55% low, T 2.09%, 1 excluded; before the band's relaxation of src/vr/relax.rs: 6.8% low, T 3.8%; with same-evaluation coefficients 13.4% low and 4.95%); about 2.5 minutes"]
 fn refined_piston_waves_with_kgc1_follow_the_uniform_fine_run() {
     compare_with_uniform_fine(&["-kgc:1"]);
 }
