@@ -286,3 +286,78 @@ fn eulerian_band_reflects_the_waves() {
     // (R ≈ 0.47); the uniform fine run gives 0.09 and the Lagrangian scheme 0.21.
     assert!(rms > 0.15 && r > 0.3, "rms {rms:.3}, R {r:.2}");
 }
+
+/// The diagnosis of docs/vr.md §9.3 on the Lagrangian scheme: a wave that leaves compat's
+/// surface band (compat/cases/PistonTankVR2D_Def.xml, box to x = 4.5 m here) arrives in the
+/// coarse water downstream (x = 5-6 m) with about 60% of the uniform run's height; the same box
+/// refined over the whole depth passes it. A record of the known defect, not an acceptance
+/// test: if it fails, the band's lower edge got better and §9.3 needs rewriting.
+/// `cargo test --release --test vr_waves -- --ignored lagrangian_surface_band --nocapture`.
+#[test]
+#[ignore = "diagnosis of a known defect (docs/vr.md §9.3), about two minutes"]
+fn lagrangian_surface_band_absorbs_the_waves() {
+    let tmp = tempfile::tempdir().unwrap();
+    let cases = Path::new(env!("CARGO_MANIFEST_DIR")).join("compat/cases");
+    let text = std::fs::read_to_string(cases.join("PistonTankVR2D_Def.xml")).unwrap();
+    let band = text
+        .replace(
+            r#"<endpoint x="3.5" y="0" z="0.8" />"#,
+            r#"<endpoint x="4.5" y="0" z="0.8" />"#,
+        )
+        .replace(
+            r#"key="VariableResolution" value="1""#,
+            r#"key="VariableResolution" value="2""#,
+        );
+    let full = band.replace(
+        r#"<point x="-0.5" y="0" z="0.35" />"#,
+        r#"<point x="-0.5" y="0" z="-0.5" />"#,
+    );
+    assert!(band.contains(r#"x="4.5""#) && band.contains(r#"value="2""#) && full != band);
+    let opts = ["-tmax:9", "-tout:0.02"];
+    let lag = ["-vr:lagrangian", "-tmax:9", "-tout:0.02"];
+    let mut heights = Vec::new();
+    for (name, def_text, o) in [
+        ("band", Some(&band), &lag[..]),
+        ("full", Some(&full), &lag[..]),
+        ("uniform", None, &opts[..]),
+    ] {
+        let def = match def_text {
+            Some(t) => {
+                let p = tmp.path().join(format!("{name}_Def.xml"));
+                std::fs::write(&p, t).unwrap();
+                p
+            }
+            None => cases.join("PistonTank2D_Def.xml"),
+        };
+        let w = run(&tmp.path().join(name), &def, Some("0.1"), o);
+        // compat's window (3.5-9 s: the wave train, before the far wall's reflection returns).
+        let h: Vec<f64> = [5.0, 5.5, 6.0]
+            .iter()
+            .map(|&x| {
+                let g = SwlGauge {
+                    x,
+                    y: 0.0,
+                    z0: 0.2,
+                    z1: 0.8,
+                };
+                measures::wave_height_period(&w.record_at(&g), 3.5)
+                    .expect("waves")
+                    .0
+            })
+            .collect();
+        eprintln!(
+            "{name}: H at x = 5, 5.5, 6 m: {h:.4?} ({} excluded)",
+            w.excluded
+        );
+        heights.push(h);
+    }
+    let ratio = |k: usize| (0..3).map(|i| heights[k][i] / heights[2][i]).sum::<f64>() / 3.0;
+    let (band_r, full_r) = (ratio(0), ratio(1));
+    eprintln!("H / uniform downstream: surface band {band_r:.2}, whole depth {full_r:.2}");
+    // Measured: surface band 0.60 (0.042/0.041/0.036 against 0.062/0.066/0.071 m; 1 fluid
+    // particle excluded), whole depth 0.93 (0.069/0.061/0.054 m, 0 excluded). The bounds sit halfway to the other run's ratio.
+    assert!(
+        band_r < 0.75 && full_r > 0.8,
+        "band {band_r:.2}, full {full_r:.2}"
+    );
+}
