@@ -355,7 +355,11 @@ fn lagrangian_surface_band_absorbs_the_waves() {
     let (band_r, full_r) = (ratio(0), ratio(1));
     eprintln!("H / uniform downstream: surface band {band_r:.2}, whole depth {full_r:.2}");
     // Measured: surface band 0.60 (0.042/0.041/0.036 against 0.062/0.066/0.071 m; 1 fluid
-    // particle excluded), whole depth 0.93 (0.069/0.061/0.054 m, 0 excluded). The bounds sit halfway to the other run's ratio.
+    // particle excluded), whole depth 0.93 (0.069/0.061/0.054 m, 0 excluded). Bounds: the
+    // defect is there while the band keeps under 3/4 of the uniform height (its 0.60 plus the
+    // run-to-run scatter of a few % of a gauge's H, with room); the whole-depth box, the
+    // evidence that the band's lower edge causes it, must pass at least 4/5 (its 0.93 less
+    // the uniform run's own 0.062-0.071 spread along x = 5-6 m, 13%).
     assert!(
         band_r < 0.75 && full_r > 0.8,
         "band {band_r:.2}, full {full_r:.2}"

@@ -11,7 +11,9 @@
 //! * lid-driven cavity: Shepard-interpolated centreline velocities against Ghia, Ghia & Shin
 //!   (1982).
 
+use super::parts::Snapshot;
 use crate::error::{Error, Result};
+use crate::io::solver_case::SolverConstants;
 use crate::sph::kernel::{Kernel, Wendland};
 use std::path::Path;
 
@@ -303,6 +305,32 @@ pub fn swl_surface_var(
         .collect();
     let limit = if two_d { 0.4 } else { 0.5 };
     g.z0 + dz * crate::post::interp::surface_position(&m, limit)
+}
+
+/// The free-surface z at each of `gauges` in one Part file `s` of a case with constants `c`:
+/// [`swl_surface`] for one mass and h, [`swl_surface_var`] where the Part carries each
+/// particle's `Mass` and `Hvar` (variable resolution, docs/vr.md §5), walked in steps of the
+/// finest dp/4. The measure of compat's wave cases and of `examples/wave_profile.rs`.
+pub fn swl_surfaces(s: &Snapshot, gauges: &[SwlGauge], c: &SolverConstants) -> Vec<f64> {
+    let idx: Vec<usize> = s.fluid().collect();
+    let p: Vec<[f64; 3]> = idx.iter().map(|&i| s.pos[i]).collect();
+    let r: Vec<f32> = idx.iter().map(|&i| s.rhop[i]).collect();
+    match (&s.mass, &s.hvar) {
+        (Some(m), Some(hv)) => {
+            let m: Vec<f32> = idx.iter().map(|&i| m[i]).collect();
+            let hv: Vec<f32> = idx.iter().map(|&i| hv[i]).collect();
+            let h_min = hv.iter().copied().fold(c.h, f32::min) as f64;
+            let dz = 0.25 * c.dp * h_min / c.h as f64;
+            gauges
+                .iter()
+                .map(|g| swl_surface_var(&p, &r, &m, &hv, g, c.data2d, dz))
+                .collect()
+        }
+        _ => {
+            let k = (c.h, c.data2d, c.massfluid64, c.dp);
+            gauges.iter().map(|g| swl_surface(&p, &r, g, k)).collect()
+        }
+    }
 }
 
 /// Mean wave height and period of an elevation record after time `t0`, by zero up-crossings

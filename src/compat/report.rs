@@ -142,6 +142,71 @@ pub fn charts(rows: &[Row]) -> Vec<Chart> {
 const PANEL_COLS: usize = 3;
 const PANEL_SIZE: (u32, u32) = (640, 480);
 
+/// Writes the figure of [`charts`] (`error_vs_runtime.png`) at `path`.
+pub fn write_figure(rows: &[Row], path: &Path) -> Result<()> {
+    crate::plot::write_png_panels(&charts(rows), PANEL_COLS, PANEL_SIZE, path)
+}
+
+/// The rows of a CSV text written by [`csv_text`] (the figure can be redrawn from a suite's
+/// CSV: `cargo run --release --example compat_figure`). The error measure and the reason
+/// come back unquoted; a status other than ok comes back as not available or failed with its
+/// reason.
+pub fn rows_from_csv(text: &str) -> Result<Vec<Row>> {
+    let bad = |n: usize, what: &str| {
+        crate::error::Error::Generation(format!("compat CSV line {n}: {what}"))
+    };
+    let mut rows = Vec::new();
+    for (k, line) in text.lines().enumerate().skip(1) {
+        let n = k + 1;
+        if line.is_empty() {
+            continue;
+        }
+        // Fields separated by commas; a field in double quotes may hold commas and "".
+        let (mut f, mut cur, mut quoted, mut chars) =
+            (Vec::new(), String::new(), false, line.chars().peekable());
+        while let Some(c) = chars.next() {
+            match (c, quoted) {
+                ('"', true) if chars.peek() == Some(&'"') => {
+                    cur.push('"');
+                    chars.next();
+                }
+                ('"', _) => quoted = !quoted,
+                (',', false) => f.push(std::mem::take(&mut cur)),
+                _ => cur.push(c),
+            }
+        }
+        f.push(cur);
+        if f.len() != 10 {
+            return Err(bad(n, &format!("{} fields, expected 10", f.len())));
+        }
+        let num = |i: usize| -> Result<f64> {
+            if f[i].is_empty() {
+                return Ok(f64::NAN);
+            }
+            f[i].parse()
+                .map_err(|_| bad(n, &format!("field {} is not a number: {}", i + 1, f[i])))
+        };
+        let status = match f[8].as_str() {
+            "ok" => Status::Ok,
+            "not available" => Status::NotAvailable(f[9].clone()),
+            _ => Status::Failed(f[9].clone()),
+        };
+        rows.push(Row {
+            case: f[0].clone(),
+            option: f[1].clone(),
+            dp: num(2)?,
+            particles: num(3)?.max(0.0) as u64,
+            steps: num(4)?.max(0.0) as u64,
+            wall_s: num(5)?,
+            error_name: f[6].clone(),
+            error: num(7)?,
+            status,
+            detail: String::new(),
+        });
+    }
+    Ok(rows)
+}
+
 fn fmt_s(v: f64) -> String {
     if v.is_finite() {
         format!("{v:.2}")
@@ -388,11 +453,7 @@ pub fn write_all(dir: &Path, res: &SuiteResult, tier: Tier, cmd: &str) -> Result
         &dir.join("error_vs_runtime.csv"),
         csv_text(&res.rows).as_bytes(),
     )?;
-    let panels = charts(&res.rows);
-    let cols = PANEL_COLS.min(panels.len()).max(1);
-    let nrows = panels.len().div_ceil(cols).max(1) as u32;
-    let size = (PANEL_SIZE.0 * cols as u32, PANEL_SIZE.1 * nrows);
-    crate::plot::write_png_panels(&panels, cols, size, &dir.join("error_vs_runtime.png"))?;
+    write_figure(&res.rows, &dir.join("error_vs_runtime.png"))?;
     write_atomic(&dir.join("report.md"), markdown(res, tier, cmd).as_bytes())?;
     Ok(())
 }
@@ -441,6 +502,22 @@ mod tests {
         // kgc1 has the same colour in both panels.
         assert_eq!(p[0].series[1].color, p[1].series[0].color);
         assert_ne!(p[0].series[0].color, p[0].series[1].color);
+    }
+
+    #[test]
+    fn csv_rows_read_back() {
+        let mut rows = vec![row("kgc1", 0.05, 2.5, 0.125)];
+        rows[0].error_name = "max(|a|, \"b\")".into();
+        let mut na = row("vr", 0.05, 0.0, f64::NAN);
+        na.status = Status::NotAvailable("needs x, y".into());
+        rows.push(na);
+        let back = rows_from_csv(&csv_text(&rows)).unwrap();
+        assert_eq!(back.len(), 2);
+        assert_eq!((back[0].option.as_str(), back[0].dp), ("kgc1", 0.05));
+        assert_eq!((back[0].wall_s, back[0].error), (2.5, 0.125));
+        assert_eq!(back[0].error_name, rows[0].error_name);
+        assert_eq!(back[1].status, rows[1].status);
+        assert!(rows_from_csv("header\na,b\n").is_err());
     }
 
     #[test]

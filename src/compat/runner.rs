@@ -375,34 +375,14 @@ fn measure(
             target,
         } => {
             let (th, tt) = target();
-            let k = (c.h, c.data2d, c.massfluid64, c.dp);
             let in_window: Vec<&Snapshot> = all
                 .iter()
                 .filter(|s| s.time >= window.0 - 1e-9 && s.time <= window.1 + 1e-9)
                 .collect();
             let mut records: Vec<Vec<(f64, f64)>> = vec![Vec::new(); gauges.len()];
             for s in in_window {
-                let (p, _, r) = fluid(s);
-                match (&s.mass, &s.hvar) {
-                    // Variable resolution: each particle's own mass and h (docs/vr.md §5),
-                    // walked in steps of the finest dp/4.
-                    (Some(m), Some(hv)) => {
-                        let m: Vec<f32> = s.fluid().map(|i| m[i]).collect();
-                        let hv: Vec<f32> = s.fluid().map(|i| hv[i]).collect();
-                        let h_min = hv.iter().copied().fold(c.h, f32::min) as f64;
-                        let dz = 0.25 * c.dp * h_min / c.h as f64;
-                        for (rec, g) in records.iter_mut().zip(gauges) {
-                            rec.push((
-                                s.time,
-                                measures::swl_surface_var(&p, &r, &m, &hv, g, c.data2d, dz),
-                            ));
-                        }
-                    }
-                    _ => {
-                        for (rec, g) in records.iter_mut().zip(gauges) {
-                            rec.push((s.time, measures::swl_surface(&p, &r, g, k)));
-                        }
-                    }
+                for (rec, z) in records.iter_mut().zip(measures::swl_surfaces(s, gauges, c)) {
+                    rec.push((s.time, z));
                 }
             }
             let mut worst = 0.0f64;

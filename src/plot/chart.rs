@@ -122,9 +122,10 @@ impl Chart {
 
 /// Tick values of a log axis over `lo..hi` (0 < lo < hi): the labelled ones and the grid
 /// lines. The labels are the coarsest of the mantissa sets {1}, {1, 2, 5}, {1, ..., 9} and
-/// {1, 1.5, ..., 9.5} per decade that gives at least three of them in the range (so that a
-/// range narrower than a decade is still labelled: plotters' own log ticks label only the
-/// powers of ten); the grid lines are the mantissas 1, ..., 9 (or the labels, if finer).
+/// {1, 1.5, ..., 9.5} per decade that gives at least three of them in the range, else the
+/// finest (so that a range narrower than a decade is still labelled: plotters' own log ticks
+/// label only the powers of ten); the grid lines are the mantissas 1, ..., 9 (or the labels,
+/// if finer).
 pub fn log_ticks(lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
     const SETS: [&[f64]; 4] = [
         &[1.0],
@@ -145,7 +146,7 @@ pub fn log_ticks(lo: f64, hi: f64) -> (Vec<f64>, Vec<f64>) {
             for &m in set {
                 // m·10^d, rounded through its decimal text so that labels read 0.3, not
                 // 0.30000000000000004.
-                let x: f64 = format!("{m}e{d}").parse().unwrap_or(m * 10f64.powi(d));
+                let x: f64 = format!("{m}e{d}").parse().expect("a decimal literal");
                 if x >= lo && x <= hi {
                     v.push(x);
                 }

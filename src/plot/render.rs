@@ -150,14 +150,17 @@ pub fn write_png(chart: &Chart, path: &Path) -> Result<()> {
     write_png_panels(std::slice::from_ref(chart), 1, chart.size, path)
 }
 
-/// Renders `charts` as panels ([`render_panels_rgb`]) and writes the picture as an 8-bit RGB
-/// PNG at `path` (atomically).
+/// Renders `charts` as panels of `panel` pixels each, `cols` per row ([`render_panels_rgb`]),
+/// and writes the picture as an 8-bit RGB PNG at `path` (atomically).
 pub fn write_png_panels(
     charts: &[Chart],
     cols: usize,
-    size: (u32, u32),
+    panel: (u32, u32),
     path: &Path,
 ) -> Result<()> {
+    let cols = cols.clamp(1, charts.len().max(1));
+    let rows = charts.len().div_ceil(cols).max(1) as u32;
+    let size = (panel.0 * cols as u32, panel.1 * rows);
     let rgb = render_panels_rgb(charts, cols, size)?;
     let (w, h) = size;
     let mut bytes = Vec::new();
