@@ -83,6 +83,9 @@ fn simulation(case: &Path, o: Options) -> (Box<dyn Stepper>, Physical) {
     let phys = case.physical();
     let mut sim = build(cfg, phys, p, map, 0.0).unwrap();
     sim.set_specials(specials.motion, specials.damping);
+    if case.parameters.boundary == 2 {
+        sim.set_mdbc(case.mdbc_ghosts().unwrap()).unwrap();
+    }
     if !case.parameters.kgc_slip_mkbound.is_empty() {
         // The slip walls, as `surge run` marks them (cli/run/mod.rs).
         sim.set_kgc_slip(
@@ -324,11 +327,11 @@ fn lid_driven_cavity_re100_kgc1_below_uncorrected() {
 /// The uncorrected and the KGC 1 cavity at `re`, dp 0.04, to `t_end` (profiles averaged over
 /// the last second), run side by side on one generated case (two threads: the pair takes the
 /// wall time of the slower run on two cores).
-fn cavity_pair(re: usize, t_end: f64) -> (CavityError, CavityError) {
+fn cavity_pair(def: &str, re: usize, t_end: f64) -> (CavityError, CavityError) {
     let tmp = tempfile::tempdir().unwrap();
     let dp = env_f64("SURGE_CAVITY_DP", 0.04);
     let t_end = env_f64("SURGE_CAVITY_T", t_end);
-    let case = gencase(&xml_case("LidCavity2D_Def.xml"), tmp.path(), "Cavity", dp);
+    let case = gencase(&xml_case(def), tmp.path(), "Cavity", dp);
     std::thread::scope(|s| {
         let k0 = s.spawn(|| cavity(&case, 0, re, t_end, 1.0));
         let k1 = s.spawn(|| cavity(&case, 1, re, t_end, 1.0));
@@ -345,7 +348,7 @@ fn cavity_pair(re: usize, t_end: f64) -> (CavityError, CavityError) {
 /// t = 4 s, as at Re 100, would credit KGC with a transient.
 #[test]
 fn lid_driven_cavity_re400_kgc1_below_uncorrected() {
-    let (e0, e1) = cavity_pair(400, 24.0);
+    let (e0, e1) = cavity_pair("LidCavity2D_Def.xml", 400, 24.0);
     // Measured over t = 23-24 s: uncorrected rms 0.2319 U, max 0.4504 U (u 0.2074, v 0.2556);
     // u(0.5, 0.5) = +0.000 against Ghia's −0.115: the vortex is as weak as at Re 100, for the
     // same reason (the sliding DBC lid's density ratchet, docs/kgc.md §11.1). The bounds say
@@ -384,7 +387,7 @@ fn kgc1_below_by(e0: &CavityError, e1: &CavityError, margin: f64) {
 #[test]
 #[ignore = "fails: at dp 0.04 over t = 29-30 s KGC 1 is rms 0.2720 U vs uncorrected 0.2810 U (max 0.5153 both), 0.009 U below it, inside the 0.01 U margin (the settled uncorrected error spreads 0.2778-0.2839 over its 1-s windows, t = 4-20 s), and the KGC 1 error is still rising (0.248 at t = 4-5 s, 0.267 at 19-20 s, 0.273 at 28-29 s), so it has not settled by the end of the lid strip (docs/kgc.md §11.1)"]
 fn lid_driven_cavity_re1000_kgc1_below_uncorrected() {
-    let (e0, e1) = cavity_pair(1000, 30.0);
+    let (e0, e1) = cavity_pair("LidCavity2D_Def.xml", 1000, 30.0);
     // A fluid at rest scores rms 0.341 and max 0.659 against the 30 table points.
     assert!(e0.rms < 0.31, "uncorrected rms {}", e0.rms);
     kgc1_below_by(&e0, &e1, 0.01);
@@ -528,8 +531,9 @@ fn cavity_settling() {
     let kgc = env_f64("SURGE_DIAG_KGC", 0.0) as u8;
     let dp = env_f64("SURGE_CAVITY_DP", 0.04);
     let t_end = env_f64("SURGE_CAVITY_T", 12.0);
+    let def = std::env::var("SURGE_CAVITY_DEF").unwrap_or("LidCavity2D_Def.xml".into());
     let tmp = tempfile::tempdir().unwrap();
-    let case = gencase(&xml_case("LidCavity2D_Def.xml"), tmp.path(), "Cavity", dp);
+    let case = gencase(&xml_case(&def), tmp.path(), "Cavity", dp);
     let g = ghia(re);
     let (mut sim, phys) = simulation(
         &case,
@@ -777,4 +781,35 @@ fn cavity_diagnostic() {
             );
         }
     }
+}
+
+/// The cavity with mDBC walls and lid (xml_cases/LidCavity2D_mDBC_Def.xml, src/sph/mdbc.rs,
+/// docs/mdbc.md §4): the wall and lid densities follow the fluid, so the sliding lid's DBC
+/// density ratchet (docs/kgc.md §11.1) does not arise and the vortex develops. Re 100, dp 0.04,
+/// t = 3-4 s as the DBC test above, uncorrected.
+#[test]
+fn lid_driven_cavity_re100_mdbc_against_ghia() {
+    let e = cavity_quick("LidCavity2D_mDBC_Def.xml", 0);
+    // Measured: rms 0.0717 U, max 0.160 U (u 0.088, v 0.050); u(0.5, 0.5) = −0.14 against
+    // Ghia's −0.206. The DBC cavity at the same dp and time scores 0.167 / 0.411 (the test
+    // above; a fluid at rest 0.308 / 0.841), so the bounds 0.1 / 0.25 fail if the wall
+    // densities stop following the fluid (the ratchet comes back) while leaving 40% for
+    // changes of the transient. The error then settles at 0.055-0.060 U over t = 9-30 s
+    // (`cavity_settling` with SURGE_CAVITY_DEF=LidCavity2D_mDBC_Def.xml).
+    assert!(e.rms < 0.1, "mDBC rms {}", e.rms);
+    assert!(e.max < 0.25, "mDBC max {}", e.max);
+    // No fluid lost, and none past the wall surfaces (x, z = 0 and 1; the wall particles sit
+    // dp/2 beyond them).
+    assert_eq!((e.lost, e.outside), (0, 0), "mDBC: fluid lost or leaked");
+}
+
+/// KGC 1 in the mDBC cavity (docs/mdbc.md §4): lower error at t = 4 s, but fluid crosses the
+/// wall surfaces.
+#[test]
+#[ignore = "fails: with mDBC walls KGC 1 scores rms 0.0515 U, max 0.114 U over t = 3-4 s (uncorrected 0.0717 / 0.160) but 18 fluid particles are past the wall surfaces at t = 4 s (up to 0.036 m above the lid surface, i.e. through the first lid row; pairs at one position), 37 by t = 30 s, and the error rises to 0.21 U by t = 29-30 s; the corrected pressure term has no repulsion from walls whose pressure follows the fluid's at p <= 0 (no gravity), docs/mdbc.md §4"]
+fn lid_driven_cavity_re100_mdbc_kgc1_below_uncorrected() {
+    let e0 = cavity_quick("LidCavity2D_mDBC_Def.xml", 0);
+    let e1 = cavity_quick("LidCavity2D_mDBC_Def.xml", 1);
+    assert!(e1.rms < e0.rms - 0.01, "kgc 1 rms {} vs {}", e1.rms, e0.rms);
+    assert_eq!((e1.lost, e1.outside), (0, 0), "kgc 1: fluid lost or leaked");
 }

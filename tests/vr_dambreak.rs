@@ -4,8 +4,8 @@
 //! The surge front position follows the uniform run at the fine spacing. Coarse spacings for CI:
 //! dp 0.05 m (GenCase's zones need the box to be wider than its buffers, so 0.08 m is refused)
 //! with the refinement box (x 2.5-4.1 m, z < 0.6 m, dpratio 2) at 0.025 m, against a uniform run
-//! at 0.025 m. The case uses mDBC (Boundary=2), which surge does not have: both runs
-//! use DBC walls (`-dbc`).
+//! at 0.025 m. The case uses mDBC (Boundary=2), which surge's VR integrator does not have:
+//! both runs use DBC walls (`-dbc`; the uniform run with its mDBC is tests/sph_mdbc.rs).
 mod common;
 
 use common::{output_text as text, path_str as s, surge_output as surge};

@@ -226,6 +226,28 @@ impl LoadedCase {
     }
 
     /// Moves the loaded particles into the solver's store (boundaries first, as in the file).
+    /// The mDBC ghost vectors by Idp (src/sph/mdbc.rs): the Case.bi4 `BoundNor` doubled
+    /// (particle → boundary surface → ghost node, as DualSPHysics does at start), or on a
+    /// restart the `PartExtra` normals as they are. An error when the case has no valid
+    /// normals (e.g. `-mdbc` on a case generated without `<normals>`).
+    pub fn mdbc_ghosts(&self) -> Result<Vec<[f32; 3]>> {
+        let nor = self
+            .bound_nor
+            .as_ref()
+            .filter(|n| n.iter().any(|v| *v != [0.0; 3]))
+            .ok_or_else(|| {
+                Error::format(
+                    self.dir.join(format!("{}.bi4", self.case_name)),
+                    "no valid normal vectors for using mDBC (Boundary=2 / -mdbc): generate the case with <normals> (its BoundNor array is missing or all zero)",
+                )
+            })?;
+        Ok(if self.restart.is_some() {
+            nor.clone()
+        } else {
+            crate::sph::sim::mdbc::ghost_vectors(nor)
+        })
+    }
+
     pub fn take_particles(&mut self) -> Result<crate::sph::particles::Particles> {
         use crate::sph::particles::{FLUID, Particles};
         let kind: Vec<u8> = self.idp.iter().map(|&i| self.kind_of(i) as u8).collect();

@@ -227,5 +227,28 @@ impl MotionDriver {
     }
 }
 
+impl MotionDriver {
+    /// Turns the mDBC ghost vectors `nor` (by Idp) of the moving particles with the rotation
+    /// of the step [`MotionDriver::apply`] just made (translations leave them unchanged).
+    pub fn rotate_normals(&self, p: &Particles, nor: &mut [[f32; 3]]) {
+        for i in 0..p.npb {
+            if p.kind[i] != MOVING {
+                continue;
+            }
+            let r = self.ref_of[(p.idp[i] - self.first_moving) as usize];
+            let Some(m) = self.step.get(r as usize).copied().flatten() else {
+                continue;
+            };
+            if !m.rotates {
+                continue;
+            }
+            if let Some(n) = nor.get_mut(p.idp[i] as usize) {
+                let v = m.rotate(n.map(|x| x as f64));
+                *n = v.map(|x| x as f32);
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests;

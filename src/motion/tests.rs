@@ -424,3 +424,53 @@ fn xform_identity_when_nothing_moves() {
     );
     assert_eq!(d.pose(0, 3.0), Xform::IDENTITY);
 }
+
+/// mDBC ghost vectors turn with a rotating body and stay with a translating one
+/// (`MotionDriver::rotate_normals`), step by step.
+#[test]
+fn normals_turn_with_the_rotation_of_each_step() {
+    // Object 0 rotates at 90 deg/s about +z through (1, 0, 0); object 1 translates.
+    let model = model(
+        r#"<motion><objreal ref="0"><begin mov="1" start="0"/>
+        <mvrot id="1" duration="10"><vel ang="90"/><axisp1 x="1" y="0" z="0"/><axisp2 x="1" y="0" z="1"/></mvrot>
+        </objreal><objreal ref="1"><begin mov="1" start="0"/>
+        <mvrect id="1" duration="10"><vel x="1" y="0" z="0"/></mvrect></objreal></motion>"#,
+    )
+    .unwrap();
+    let b: Vec<MkBlockInfo> = (0..2)
+        .map(|r| MkBlockInfo {
+            kind: BlockKind::Moving,
+            mk: 10 + r as u16,
+            mkrel: r as u16,
+            begin: r,
+            count: 1,
+            refmotion: Some(r),
+        })
+        .collect();
+    let mut d =
+        MotionDriver::new(model, vec![], &b, [0, 2, 0, 0], false, &Location::default()).unwrap();
+    let mut p = Particles {
+        idp: vec![1, 0],
+        kind: vec![MOVING, MOVING],
+        pos: vec![[0.0; 3], [2.0, 0.0, 0.0]],
+        vel: vec![[0.0; 3]; 2],
+        rhop: vec![1000.0; 2],
+        npb: 2,
+        ..Particles::default()
+    };
+    // By Idp: particle 0 (rotating) points along +x, particle 1 (translating) along −z.
+    let mut nor = vec![[0.01f32, 0.0, 0.0], [0.0, 0.0, -0.01]];
+    let mut t = 0.0;
+    for dt in [0.25, 0.5, 0.25] {
+        d.apply(&mut p, t, dt);
+        d.rotate_normals(&p, &mut nor);
+        t += dt;
+    }
+    // After 1 s the rotation is 90°: +x becomes +y; f32 rounding of three steps.
+    let n0 = nor[0];
+    assert!(
+        (n0[0]).abs() < 1e-8 && (n0[1] - 0.01).abs() < 1e-8 && n0[2] == 0.0,
+        "{n0:?}"
+    );
+    assert_eq!(nor[1], [0.0, 0.0, -0.01], "a translation keeps the normal");
+}

@@ -81,6 +81,14 @@ impl Xform {
         [y[0] + self.t[0], y[1] + self.t[1], y[2] + self.t[2]]
     }
 
+    /// The rotation alone applied to a vector (a direction, e.g. a boundary normal).
+    pub fn rotate(&self, v: [f64; 3]) -> [f64; 3] {
+        if !self.rotates {
+            return v;
+        }
+        mat_vec(&self.r, v)
+    }
+
     /// `self ∘ other`: first `other`, then `self`.
     pub fn then_after(&self, other: &Xform) -> Xform {
         if !self.rotates && !other.rotates {

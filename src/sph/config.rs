@@ -58,6 +58,8 @@ pub struct RunConfig {
     pub kgc: u8,
     /// With KGC, Neumann-by-Dirichlet walls (`KgcWalls=1`, src/sph/kgc_walls.rs) instead of DBC.
     pub kgc_walls: bool,
+    /// `Boundary=2`: mDBC with SlipMode 1 (src/sph/mdbc.rs); false for DBC.
+    pub mdbc: bool,
     /// Shift of the other coordinates when leaving through the max end of a periodic axis
     /// (`XPeriodicIncY/Z` etc.; `periodic_cross[a][a]` is 0).
     pub periodic_cross: [[f64; 3]; 3],
@@ -89,9 +91,20 @@ impl RunConfig {
                 "TimeMax must be >= 0, found {time_max}"
             )));
         }
-        if p.boundary != 1 {
+        if p.boundary == 2 && p.slip_mode != 1 {
+            let name = if p.slip_mode == 2 {
+                "no-slip"
+            } else {
+                "free-slip"
+            };
+            return Err(Error::Usage(format!(
+                "Boundary=2 with SlipMode={} (mDBC {name}) is not supported: surge's mDBC has SlipMode=1 (vel=0) only (src/sph/mdbc.rs); set SlipMode to 1, or run with -dbc",
+                p.slip_mode
+            )));
+        }
+        if p.boundary == 2 && p.kgc_walls != 0 {
             return Err(Error::Usage(
-                "Boundary=2 (mDBC) is not supported yet: use Boundary=1 (DBC)".into(),
+                "KgcWalls=1 (Neumann walls of the correction) and Boundary=2 (mDBC) both set the wall densities: choose one (Boundary=1 with KgcWalls=1, or KgcWalls=0)".into(),
             ));
         }
         if p.shifting == 4 {
@@ -171,6 +184,7 @@ impl RunConfig {
             periodic: p.periodic.map(|x| x.is_some()),
             kgc: p.kgc as u8,
             kgc_walls: p.kgc_walls != 0,
+            mdbc: p.boundary == 2,
             periodic_cross,
             variable_resolution: crate::vr::scheme::VrScheme::from_parameter(p.variable_resolution),
         })

@@ -60,6 +60,13 @@ pub trait Stepper: Send {
     );
     /// Marks slip walls by Idp (`KgcSlipMkBound`, with `KgcWalls=1`; src/sph/kgc_walls.rs).
     fn set_kgc_slip(&mut self, slip: Vec<bool>);
+    /// Switches mDBC on (`Boundary=2`, src/sph/mdbc.rs) with the ghost vectors by Idp;
+    /// an error for solvers without it.
+    fn set_mdbc(&mut self, _ghost: Vec<[f32; 3]>) -> Result<()> {
+        Err(Error::Usage(
+            "Boundary=2 (mDBC) is not available with this solver: run with -dbc".into(),
+        ))
+    }
     /// The forces at the current state computed with the pair loop in form `path`, without
     /// advancing (tests that compare the forms; None for solvers without the choice).
     fn forces_on(&mut self, _path: interaction::PairPath) -> Option<&interaction::Forces> {
@@ -118,6 +125,10 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SH: bool, C: Correction> Stepper
     }
     fn set_kgc_slip(&mut self, slip: Vec<bool>) {
         Sim::set_kgc_slip(self, slip)
+    }
+    fn set_mdbc(&mut self, ghost: Vec<[f32; 3]>) -> Result<()> {
+        Sim::set_mdbc(self, ghost);
+        Ok(())
     }
     fn forces_on(&mut self, path: interaction::PairPath) -> Option<&interaction::Forces> {
         let keep = self.pair_path();

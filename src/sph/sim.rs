@@ -18,6 +18,9 @@ use rayon::prelude::*;
 /// pressures in the simulation's own buffers).
 #[path = "kgc_walls.rs"]
 pub mod kgc_walls;
+/// mDBC boundary densities (`Boundary=2`), a child module for the same reason.
+#[path = "mdbc.rs"]
+pub mod mdbc;
 
 /// Physical constants of the run, as the solver keeps them (f32, spec §3.5).
 #[derive(Debug, Clone, Copy)]
@@ -148,6 +151,8 @@ pub struct Sim<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction
     damping: Option<super::damping::Damping>,
     /// Neumann-by-Dirichlet walls of the corrected solver (`KgcWalls=1`; src/sph/kgc_walls.rs).
     kgc_walls: kgc_walls::WallState,
+    /// mDBC (`Boundary=2`, src/sph/mdbc.rs); None with DBC.
+    mdbc: Option<Box<mdbc::Mdbc>>,
 }
 
 impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V, D, SHIFT, C> {
@@ -264,6 +269,7 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
             motion: None,
             damping: None,
             kgc_walls: kgc_walls::WallState::default(),
+            mdbc: None,
         };
         // Particles outside the domain at the start are excluded like any other.
         s.check_out_all();
@@ -573,6 +579,9 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
         }
         if let Some(m) = self.motion.as_deref_mut() {
             m.apply(&mut self.p, self.time, info.dt);
+            if let Some(b) = self.mdbc.as_deref_mut() {
+                m.rotate_normals(&self.p, &mut b.ghost);
+            }
         }
         self.time += info.dt;
         self.step += 1;
@@ -592,6 +601,7 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
     }
 
     fn step_verlet(&mut self, nsteps: u32) -> Result<StepInfo> {
+        self.mdbc_correction();
         self.compute_forces();
         let c = self.dt_variable()?;
         let dt = c.dt;
@@ -697,6 +707,8 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
         let g = self.phys.gravity;
         let rho0 = self.phys.rhop0;
         let two_d = self.phys.two_d;
+        // mDBC's boundary densities at n (not again before the corrector, src/sph/mdbc.rs).
+        self.mdbc_correction();
         // State n.
         self.p.pos_m1.copy_from_slice(&self.p.pos);
         self.p.vel_m1.copy_from_slice(&self.p.vel);

@@ -329,6 +329,9 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
         }
     };
     sim.set_specials(specials.motion, specials.damping);
+    if cfg.mdbc {
+        sim.set_mdbc(case.mdbc_ghosts()?)?;
+    }
     if cfg.kgc_walls && !case.parameters.kgc_slip_mkbound.is_empty() {
         sim.set_kgc_slip(sph::sim::kgc_walls::slip_flags(
             &case.blocks,

@@ -25,8 +25,10 @@ Usage: surge run <casepath> [<dirout>] [options]   (also: DualSPHysics* <casepat
   -cellmode:<full|half> neighbour search on cells of 2h (full) or h (half, surge's default:
                         faster, same physics); Part file cell values are those of full mode
  Formulation (override <execution><parameters>):
-  -dbc                  dynamic boundary conditions (Boundary=1, the default; mDBC is not
-                        supported yet)
+  -dbc                  dynamic boundary conditions (Boundary=1, the default)
+  -mdbc                 modified DBC (Boundary=2, SlipMode=1: vel=0; needs the Case.bi4
+                        normals of <normals>); -mdbc_noslip / -mdbc_freeslip are not
+                        supported
   -vr:<eulerian|lagrangian|off>
                         variable resolution (surge, docs/vr.md) of a case whose particles
                         carry Mass and Hvar: eulerian (VariableResolution=1) lets mass and h
@@ -244,6 +246,8 @@ pub struct RunOptions {
     pub vres_flag: bool,
     /// `-dbc`: Boundary=1.
     pub dbc: bool,
+    /// `-mdbc`: Boundary=2 with SlipMode=1.
+    pub mdbc: bool,
 }
 
 fn f32r(v: f64) -> f64 {
@@ -376,12 +380,17 @@ pub fn parse_args(argv: &[String]) -> Result<Option<RunOptions>> {
             "run: -gpu: surge has no GPU back end yet; run on the CPU (-cpu, the default)".into(),
         ));
     }
-    for m in ["mdbc", "mdbc_noslip", "mdbc_freeslip"] {
+    for m in ["mdbc_noslip", "mdbc_freeslip"] {
         if a.has(m) {
             return Err(Error::Usage(format!(
-                "run: -{m}: mDBC (Boundary=2) is not supported yet; use -dbc (the default)"
+                "run: -{m}: mDBC SlipMode 2/3 is not supported; use -mdbc (SlipMode 1, vel=0) or -dbc"
             )));
         }
+    }
+    if a.has("mdbc") && a.has("dbc") {
+        return Err(Error::Usage(
+            "run: -dbc and -mdbc both given: choose one boundary condition".into(),
+        ));
     }
     // Variable resolution (issue 7, docs/vr.md §6): `-vr:eulerian` or DualSPHysics's `-vres`
     // select surge's Eulerian scheme; `-vr:off` is the default.
@@ -749,6 +758,7 @@ pub fn parse_args(argv: &[String]) -> Result<Option<RunOptions>> {
         vr,
         vres_flag,
         dbc: a.has("dbc"),
+        mdbc: a.has("mdbc"),
     }))
 }
 
@@ -758,6 +768,10 @@ pub fn apply_overrides(opts: &RunOptions, case: &mut LoadedCase) {
     let p = &mut case.parameters;
     if opts.dbc {
         p.boundary = 1;
+    }
+    if opts.mdbc {
+        p.boundary = 2;
+        p.slip_mode = 1;
     }
     if let Some(v) = opts.vr {
         p.variable_resolution = v;

@@ -121,7 +121,15 @@ pub(super) fn parameters_text(
         "SavePosDouble={}",
         b(case.parameters.save_pos_double != 0)
     );
-    let _ = writeln!(s, "Boundary=\"DBC\"");
+    if cfg.mdbc {
+        // DualSPHysics's lines for SlipMode 1 (no corrector pass, no penetration control).
+        let _ = writeln!(
+            s,
+            "Boundary=\"mDBC\"\n  SlipMode=\"DBC vel=0\"\n  mDBC-Corrector=False\n  No Penetration=False"
+        );
+    } else {
+        let _ = writeln!(s, "Boundary=\"DBC\"");
+    }
     match cfg.step {
         StepAlgorithm::Verlet { steps } => {
             let _ = writeln!(s, "StepAlgorithm=\"Verlet\"\n  VerletSteps={steps}");
@@ -266,15 +274,22 @@ pub(super) fn parameters_text(
     );
     // The stages this scene activates, in the order of each step (formulation spec §9.1).
     let _ = writeln!(s, "\n[Active stages of each time step]");
+    if cfg.mdbc {
+        let _ = writeln!(
+            s,
+            "  0. mDBC: the density of every boundary particle with a normal extrapolated from the fluid at its ghost node (before the Verlet step / the Symplectic predictor; src/sph/mdbc.rs)"
+        );
+    }
     let _ = writeln!(
         s,
-        "  1. Forces: {} kernel ({}), {} viscosity (Visco={}, ViscoBoundFactor={}), DDT {}, DBC boundaries",
+        "  1. Forces: {} kernel ({}), {} viscosity (Visco={}, ViscoBoundFactor={}), DDT {}, {} boundaries",
         kernel_name(cfg.kernel),
         if c.data2d { "2D" } else { "3D" },
         visco_name(cfg.visco_kind),
         cfg.visco,
         cfg.visco_bound_factor,
-        ddt_name(cfg.ddt)
+        ddt_name(cfg.ddt),
+        if cfg.mdbc { "mDBC" } else { "DBC" }
     );
     let _ = writeln!(
         s,

@@ -30,12 +30,6 @@ pub fn check_supported(case: &LoadedCase) -> Result<(Vec<String>, Specials)> {
             case.floatings.len().max(1)
         )));
     }
-    let p = &case.parameters;
-    if p.boundary == 2 {
-        return Err(Error::Usage(
-            "Boundary=2 (mDBC) is not supported yet: use Boundary=1 (DBC)".into(),
-        ));
-    }
     let exe = case.xml.root.child("execution");
     let mut specials = Specials::default();
     let mut paddles = Vec::new();

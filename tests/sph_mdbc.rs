@@ -1,0 +1,335 @@
+//! mDBC walls (`Boundary=2`, SlipMode 1; src/sph/mdbc.rs) on still water: the basin of
+//! xml_cases/StillWater2D_mDBC_Def.xml (30 m x 15 m of water, dp 0.5 m here: 60 x 30 fluid
+//! particles). Measured as tests/sph_hydrostatic.rs measures the DBC basin (pressure averaged
+//! over t = 2-6 s at fifteen probes), plus what mDBC changes: the wall particles take the
+//! fluid's hydrostatic pressure extrapolated to their own depth, and the fluid stays against
+//! the wall surface (DBC keeps it about one dp further off).
+mod common;
+
+use common::{path_str as s, surge_fails, surge_ok};
+use std::path::Path;
+use surge::case::{CaseDef, LoadOptions};
+use surge::compat::measures::{HydroParams, PressureAverage};
+use surge::generator::generate;
+use surge::io::bi4::{self, ArrayData};
+use surge::sph::config::{RunConfig, StepAlgorithm};
+use surge::sph::sim::mdbc::ghost_vectors;
+use surge::sph::{build, setup};
+
+/// What one still-water run measured.
+struct StillWater {
+    /// Worst probe pressure error, relative to ρ0 g H.
+    worst: f64,
+    /// Mean pressure error of the floor's first wall layer (z = −dp/2, 5 ≤ x ≤ 25 m),
+    /// relative to ρ0 g H, over the samples.
+    wall: f64,
+    /// Lowest fluid z over the samples (5 ≤ x ≤ 25 m).
+    zmin: f64,
+    /// Largest rms fluid speed over the samples.
+    vrms_max: f64,
+}
+
+fn still_water(step: Option<StepAlgorithm>) -> StillWater {
+    let def = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("xml_cases/StillWater2D_mDBC_Def.xml");
+    let dp = 0.5;
+    let case = CaseDef::load(&def, &LoadOptions { dp: Some(dp) }).unwrap();
+    let g = generate(&case).unwrap();
+    let phys = setup::physical(&g);
+    let cfg = RunConfig::from_parameters(&case.parameters, g.constants.cflnumber).unwrap();
+    let mut cfg = cfg;
+    assert!(cfg.mdbc, "Boundary=2 selects mDBC");
+    if let Some(st) = step {
+        cfg.step = st;
+    }
+    let map = setup::default_map(&g, phys.h, &case.parameters.simulation_domain, cfg.periodic);
+    let p0 = setup::particles(&g);
+    let nfluid0 = p0.nfluid();
+    assert_eq!(nfluid0, 60 * 30, "fluid x, z = dp/2 ... off the walls");
+    let nor = g.bound_nor.as_ref().expect("<normals> gives BoundNor");
+    // The first wall layer (dp/2 outside the surface) has normals of length dp/2.
+    let floor = (0..p0.npb)
+        .filter(|&b| (p0.pos[b][2] + 0.5 * dp).abs() < 1e-9 && (5.0..=25.0).contains(&p0.pos[b][0]))
+        .collect::<Vec<_>>();
+    assert!(!floor.is_empty());
+    for &b in &floor {
+        assert!(
+            (nor[b][2] - 0.25).abs() < 1e-6 && nor[b][0] == 0.0,
+            "{:?}",
+            nor[b]
+        );
+    }
+    let mut sim = build(cfg, phys, p0, map, 0.0).unwrap();
+    sim.set_mdbc(ghost_vectors(nor)).unwrap();
+    let (rho0, gz, depth) = (1000.0f64, 9.81f64, 15.0f64);
+    let hp = HydroParams {
+        h: phys.h,
+        two_d: true,
+        massfluid: phys.massfluid as f64,
+        b: phys.b as f64,
+        gamma: 7.0,
+        rho0,
+        g: gz,
+        depth,
+    };
+    let pressure = |r: f32| phys.b as f64 * ((r as f64 / rho0).powi(7) - 1.0);
+    let mut avg = PressureAverage::new(&[7.5, 15.0, 22.5], &[2.0, 5.0, 8.0, 11.0, 14.0]);
+    let (mut wall_sum, mut wall_n) = (0.0f64, 0usize);
+    let mut vrms_max = 0.0f64;
+    let mut zmin = f64::INFINITY;
+    let mut t = 2.0;
+    while t <= 6.0 + 1e-9 {
+        while sim.time() < t {
+            sim.advance().unwrap();
+        }
+        let p = sim.particles();
+        assert_eq!(p.nfluid(), nfluid0, "no fluid particle may be lost");
+        avg.add(&p.pos[p.npb..], &p.rhop[p.npb..], &hp);
+        // The floor's first layer (fixed particles: the same positions, re-sorted).
+        for b in 0..p.npb {
+            let q = p.pos[b];
+            if (q[2] + 0.5 * dp).abs() < 1e-9 && (5.0..=25.0).contains(&q[0]) {
+                wall_sum += pressure(p.rhop[b]) - rho0 * gz * (depth - q[2]);
+                wall_n += 1;
+            }
+        }
+        let v2: f64 = (p.npb..p.len())
+            .map(|i| (p.vel[i][0] as f64).powi(2) + (p.vel[i][2] as f64).powi(2))
+            .sum();
+        vrms_max = vrms_max.max((v2 / nfluid0 as f64).sqrt());
+        for i in p.npb..p.len() {
+            if (5.0..=25.0).contains(&p.pos[i][0]) {
+                zmin = zmin.min(p.pos[i][2]);
+            }
+        }
+        t += 0.05;
+    }
+    for (q, mean, exact, err) in avg.table(&hp) {
+        eprintln!(
+            "x={} z={}: p {mean:.0} Pa, rho0 g (H-z) {exact:.0} Pa, error {err:.4}",
+            q[0], q[2]
+        );
+    }
+    let worst = avg.worst(&hp);
+    let wall = wall_sum / wall_n as f64 / (rho0 * gz * depth);
+    eprintln!(
+        "worst {worst:.4} of rho0 g H; floor layer mean p error {wall:.4} of rho0 g H; \
+         lowest fluid z {zmin:.3} m (dp/2 = {}); largest rms speed {vrms_max:.4} m/s",
+        0.5 * dp
+    );
+    StillWater {
+        worst,
+        wall,
+        zmin,
+        vrms_max,
+    }
+}
+
+#[test]
+fn still_water_with_mdbc_walls_is_hydrostatic() {
+    let (gz, depth, dp) = (9.81f64, 15.0f64, 0.5);
+    for (name, step) in [
+        ("symplectic", None),
+        ("verlet", Some(StepAlgorithm::Verlet { steps: 40 })),
+    ] {
+        eprintln!("{name}:");
+        let r = still_water(step);
+        // Measured (Symplectic, the case's): worst 0.0218 of rho0 g H, all probes high by
+        // 0.1-2.2% growing with depth; DBC on the same basin measures 0.0283
+        // (tests/sph_hydrostatic.rs, whose bound is 0.04). The bound 0.03 keeps mDBC at least
+        // as accurate as DBC while leaving room for rounding-level changes of the transient.
+        assert!(
+            r.worst < 0.03,
+            "{name}: pressure error {:.4} of rho0 g H",
+            r.worst
+        );
+        // Measured +0.0287 with both integrators: the wall layer's pressure is the fluid's,
+        // extrapolated linearly from its ghost node (z = +dp/2) to its own depth, so it
+        // carries the fluid's excess (2.2% at z = 2 m). The bound is the probes' bound of the
+        // DBC basin; a wall whose density did not follow the fluid (ρ0, what a node without
+        // fluid gets) would be −100% off.
+        assert!(
+            r.wall.abs() < 0.04,
+            "{name}: floor pressure error {:.4}",
+            r.wall
+        );
+        // mDBC holds the fluid at its initial dp/2 from the wall surface (measured 0.250 m);
+        // DBC keeps the first fluid row about one dp further off. 0.4 dp allows the lowest
+        // particle a 0.1 dp excursion.
+        assert!(
+            r.zmin > 0.4 * dp,
+            "{name}: fluid at z = {} near the floor",
+            r.zmin
+        );
+        // Spurious currents below 5% of sqrt(g H), as the DBC test (measured 0.031 m/s).
+        assert!(
+            r.vrms_max < 0.05 * (gz * depth).sqrt(),
+            "{name}: spurious rms speed {}",
+            r.vrms_max
+        );
+    }
+}
+
+/// The front of the dam break in a PART: the largest x of the fluid in the bottom layer
+/// (z < 0.15 m), and the fluid count.
+fn front(part: &Path, nbound: u64) -> (f64, usize) {
+    let root = bi4::read_file(part, None).unwrap();
+    let it = root
+        .items
+        .iter()
+        .find(|i| i.name.starts_with("PART_"))
+        .unwrap();
+    let idp = match &it.array("Idp").unwrap().data {
+        ArrayData::UInt(v) => v.clone(),
+        _ => panic!("Idp"),
+    };
+    let pos: Vec<[f64; 3]> = match (it.array("Posd"), it.array("Pos")) {
+        (Some(a), _) => match &a.data {
+            ArrayData::Double3(v) => v.clone(),
+            _ => panic!("Posd"),
+        },
+        (None, Some(a)) => match &a.data {
+            ArrayData::Float3(v) => v.iter().map(|p| p.map(|x| x as f64)).collect(),
+            _ => panic!("Pos"),
+        },
+        _ => panic!("no positions"),
+    };
+    let fluid: Vec<&[f64; 3]> = idp
+        .iter()
+        .zip(&pos)
+        .filter(|(id, _)| **id as u64 >= nbound)
+        .map(|(_, p)| p)
+        .collect();
+    let x = fluid
+        .iter()
+        .filter(|p| p[2] < 0.15)
+        .map(|p| p[0])
+        .fold(f64::NEG_INFINITY, f64::max);
+    (x, fluid.len())
+}
+
+/// The official mDBC example of the package, the dam break of
+/// ../shared/dsph_cases/vresolution/01_DamBreak2D (Boundary=2, SlipMode=1, GenCase normals
+/// from its shape file) without its `<vres>` (surge's VR integrator has DBC walls only), runs
+/// unchanged: `surge run` takes Boundary=2 from the XML (dp 0.025 m, to t = 0.6 s). Its front
+/// against the experiment of the same column, and against the same run with `-dbc`.
+#[test]
+fn official_mdbc_dambreak_runs_unchanged() {
+    let tmp = tempfile::tempdir().unwrap();
+    let name = "CaseDambreak2DVRes";
+    let def = common::shared().join(format!(
+        "dsph_cases/vresolution/01_DamBreak2D/{name}_Def.xml"
+    ));
+    let xml = std::fs::read_to_string(&def)
+        .unwrap()
+        .replace("<vres active=\"true\">", "<vres active=\"false\">");
+    let udef = tmp.path().join(format!("{name}_Def.xml"));
+    std::fs::write(&udef, xml).unwrap();
+    let case = tmp.path().join("case").join(name);
+    surge_ok(&["gencase", s(&udef), s(&case), "-dp:0.025"]);
+    let mut fronts = Vec::new();
+    for (label, extra) in [("mdbc", None), ("dbc", Some("-dbc"))] {
+        let out = tmp.path().join(label);
+        let mut a = vec!["run", s(&case), s(&out), "-tmax:0.6", "-tout:0.1"];
+        a.extend(extra);
+        surge_ok(&a);
+        let runout = std::fs::read_to_string(out.join("Run.out")).unwrap();
+        let want = if extra.is_none() {
+            "Boundary=\"mDBC\""
+        } else {
+            "Boundary=\"DBC\""
+        };
+        assert!(runout.contains(want), "{label}: {runout}");
+        let head = bi4::read_file(&out.join("data/Part_Head.ibi4"), None).unwrap();
+        let nbound = head.get_u64("CaseNp").unwrap() - head.get_u64("CaseNfluid").unwrap();
+        let nfluid = head.get_u64("CaseNfluid").unwrap() as usize;
+        let f: Vec<(f64, usize)> = (0..=6)
+            .map(|k| front(&out.join(format!("data/Part_{k:04}.bi4")), nbound))
+            .collect();
+        assert!(
+            f.iter().all(|&(_, n)| n == nfluid),
+            "{label}: fluid lost {f:?}"
+        );
+        fronts.push(f);
+    }
+    // The experiment (Martin & Moyce 1952 scaled to this 1 m x 2 m column, the tip table of
+    // 01_DamBreak), interpolated at the PART times 0.1 ... 0.6 s.
+    let exp = std::fs::read_to_string(
+        common::shared().join("validation/dualsphysics_dambreak2d_tip_position.csv"),
+    )
+    .unwrap();
+    let table: Vec<(f64, f64)> = exp
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with('t'))
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+            (v[0], v[1])
+        })
+        .collect();
+    let at = |t: f64| {
+        let k = table.windows(2).position(|w| w[1].0 >= t).unwrap();
+        let ((t0, x0), (t1, x1)) = (table[k], table[k + 1]);
+        x0 + (x1 - x0) * (t - t0) / (t1 - t0)
+    };
+    let mut sq = [0.0f64; 2];
+    for (k, (fm, fd)) in fronts[0].iter().zip(&fronts[1]).enumerate().skip(1) {
+        let t = k as f64 * 0.1;
+        let (m, d, e) = (fm.0, fd.0, at(t));
+        eprintln!("t={t:.1}: front mDBC {m:.3} m, DBC {d:.3} m, experiment {e:.3} m");
+        sq[0] += (m - e).powi(2);
+        sq[1] += (d - e).powi(2);
+    }
+    let rms = sq.map(|v| (v / 6.0).sqrt());
+    eprintln!("rms front error: mDBC {:.3} m, DBC {:.3} m", rms[0], rms[1]);
+    // Both fronts run ahead of the experiment (as DualSPHysics's at dp 0.01, 0.229 L rms to
+    // 0.7 s, ../shared/reference/dsph_runs/README.md); mDBC less, as the fluid next to the floor
+    // feels the wall's no-slip at dp/2 rather than sliding on DBC's gap. The ordering is the
+    // check; the bound 0.25 m is DualSPHysics's own error at dp 0.01 with a margin.
+    assert!(
+        rms[0] < rms[1],
+        "mDBC rms {:.3} vs DBC {:.3}",
+        rms[0],
+        rms[1]
+    );
+    assert!(rms[0] < 0.25, "mDBC rms front error {:.3} m", rms[0]);
+}
+
+/// What surge's mDBC does not have stops with an error naming it.
+#[test]
+fn unsupported_mdbc_settings_fail_naming_them() {
+    let tmp = tempfile::tempdir().unwrap();
+    let def = Path::new(env!("CARGO_MANIFEST_DIR")).join("xml_cases/StillWater2D_mDBC_Def.xml");
+    let case = tmp.path().join("case/SW");
+    surge_ok(&["gencase", s(&def), s(&case), "-dp:1"]);
+    let out = tmp.path().join("out");
+    surge_fails(
+        &["run", s(&case), s(&out), "-mdbc_noslip"],
+        &["-mdbc_noslip", "SlipMode"],
+    );
+    surge_fails(
+        &["run", s(&case), s(&out), "-mdbc", "-dbc"],
+        &["-dbc", "-mdbc"],
+    );
+    // SlipMode 2 in the case XML.
+    let xml = case.with_extension("xml");
+    let text = std::fs::read_to_string(&xml).unwrap();
+    let slip2 = text.replace(
+        "key=\"SlipMode\" value=\"1\"",
+        "key=\"SlipMode\" value=\"2\"",
+    );
+    assert_ne!(slip2, text);
+    std::fs::write(&xml, &slip2).unwrap();
+    surge_fails(
+        &["run", s(&case), s(&out), "-tmax:0.01"],
+        &["SlipMode=2", "no-slip"],
+    );
+    std::fs::write(&xml, &text).unwrap();
+    // -mdbc on a case generated without <normals>.
+    let plain = Path::new(env!("CARGO_MANIFEST_DIR")).join("xml_cases/StillWater2D_Def.xml");
+    let pcase = tmp.path().join("plain/SW");
+    surge_ok(&["gencase", s(&plain), s(&pcase), "-dp:1"]);
+    surge_fails(
+        &["run", s(&pcase), s(&out), "-mdbc", "-tmax:0.01"],
+        &["SW.bi4", "normal vectors", "mDBC"],
+    );
+}
