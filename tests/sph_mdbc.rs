@@ -333,3 +333,136 @@ fn unsupported_mdbc_settings_fail_naming_them() {
         &["SW.bi4", "normal vectors", "mDBC"],
     );
 }
+
+/// The positions of a Part file by Idp.
+fn part_positions(part: &Path) -> Vec<[f64; 3]> {
+    let root = bi4::read_file(part, None).unwrap();
+    let it = root
+        .items
+        .iter()
+        .find(|i| i.name.starts_with("PART_"))
+        .unwrap();
+    let idp = match &it.array("Idp").unwrap().data {
+        ArrayData::UInt(v) => v.clone(),
+        _ => panic!("Idp"),
+    };
+    let pos: Vec<[f64; 3]> = match (it.array("Posd"), it.array("Pos")) {
+        (Some(a), _) => match &a.data {
+            ArrayData::Double3(v) => v.clone(),
+            _ => panic!("Posd"),
+        },
+        (None, Some(a)) => match &a.data {
+            ArrayData::Float3(v) => v.iter().map(|p| p.map(|x| x as f64)).collect(),
+            _ => panic!("Pos"),
+        },
+        _ => panic!("no positions"),
+    };
+    let mut out = vec![[0.0; 3]; idp.len()];
+    for (id, q) in idp.iter().zip(pos) {
+        out[*id as usize] = q;
+    }
+    out
+}
+
+/// `-svextraparts` (SaveExtraParts) writes `PartExtra_XXXX.bi4` with the ghost vectors at the
+/// PARTs it selects, those Part files keep positions in double, and `-partbegin` restarts an
+/// mDBC run from them (src/io/part_extra.rs, docs/mdbc.md §2).
+#[test]
+fn mdbc_run_restarts_from_its_extra_parts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let def = Path::new(env!("CARGO_MANIFEST_DIR")).join("xml_cases/StillWater2D_mDBC_Def.xml");
+    let case = tmp.path().join("case/SW");
+    surge_ok(&["gencase", s(&def), s(&case), "-dp:1"]);
+    let out = tmp.path().join("out");
+    let log = surge_ok(&[
+        "run",
+        s(&case),
+        s(&out),
+        "-tmax:0.4",
+        "-tout:0.1",
+        "-svextraparts:2",
+    ]);
+    let data = out.join("data");
+    for k in 0..=4u32 {
+        let f = data.join(format!("PartExtra_{k:04}.bi4"));
+        assert_eq!(f.is_file(), k == 2 || k == 4, "PartExtra_{k:04}: {log}");
+    }
+    let runout = std::fs::read_to_string(out.join("Run.out")).unwrap();
+    assert!(runout.contains("SvExtraParts=\"2\""), "{runout}");
+    // The selected PARTs keep positions in double (a restart point), the others single.
+    let has_posd = |k: u32| {
+        let root = bi4::read_file(&data.join(format!("Part_{k:04}.bi4")), None).unwrap();
+        let it = root
+            .items
+            .iter()
+            .find(|i| i.name.starts_with("PART_"))
+            .unwrap();
+        it.array("Posd").is_some()
+    };
+    assert!(has_posd(2) && !has_posd(1));
+    // The ghost vectors are GenCase's normals doubled (fixed walls: unchanged through the run).
+    let extra = bi4::read_file(&data.join("PartExtra_0002.bi4"), Some("JPartExtraBi4")).unwrap();
+    let ghosts = match &extra.array("Normals").unwrap().data {
+        ArrayData::Float3(v) => v.clone(),
+        _ => panic!("Normals"),
+    };
+    let cb = bi4::read_file(&case.with_extension("bi4"), None).unwrap();
+    let it = cb
+        .items
+        .iter()
+        .find(|i| i.array("BoundNor").is_some())
+        .unwrap();
+    let nor = match &it.array("BoundNor").unwrap().data {
+        ArrayData::Float3(v) => v.clone(),
+        _ => panic!("BoundNor"),
+    };
+    assert_eq!(ghosts.len(), nor.len());
+    assert!(
+        ghosts
+            .iter()
+            .zip(&nor)
+            .all(|(g, n)| *g == n.map(|x| 2.0 * x))
+    );
+    // Restart from PART 2: it runs with mDBC and follows the uninterrupted run.
+    let out2 = tmp.path().join("restart");
+    surge_ok(&[
+        "run",
+        s(&case),
+        s(&out2),
+        "-partbegin:2",
+        s(&data),
+        "-tmax:0.4",
+        "-tout:0.1",
+        "-svextraparts:2",
+    ]);
+    let runout2 = std::fs::read_to_string(out2.join("Run.out")).unwrap();
+    assert!(runout2.contains("Boundary=\"mDBC\""), "{runout2}");
+    let (a, b) = (
+        part_positions(&data.join("Part_0004.bi4")),
+        part_positions(&out2.join("data/Part_0004.bi4")),
+    );
+    let worst = a
+        .iter()
+        .zip(&b)
+        .flat_map(|(p, q)| (0..3).map(move |k| (p[k] - q[k]).abs()))
+        .fold(0.0f64, f64::max);
+    eprintln!("restart vs uninterrupted at PART 4: largest position difference {worst:e} m");
+    // Measured 6.1e-9 m: the state at PART 2 is complete (positions in double, the ghost
+    // vectors from PartExtra), and only the order of the sums differs (the loaded particles
+    // are re-sorted by cell from Idp order), i.e. f32 rounding. The same restart with `-dbc`
+    // walls is 0.026 m off by PART 4, so 1e-6 m tells a faithful restart from a wrong one.
+    assert!(worst < 1e-6, "restart differs by {worst} m");
+    // Without the PartExtra file the restart stops, naming it.
+    std::fs::remove_file(data.join("PartExtra_0002.bi4")).unwrap();
+    surge_fails(
+        &[
+            "run",
+            s(&case),
+            s(&tmp.path().join("r2")),
+            "-partbegin:2",
+            s(&data),
+            "-tmax:0.4",
+        ],
+        &["PartExtra_0002.bi4", "SaveExtraParts"],
+    );
+}

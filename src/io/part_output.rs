@@ -590,8 +590,8 @@ impl PartWriter {
         it
     }
 
-    fn pos_array(&self, pos: &[[f64; 3]]) -> (&'static str, ArrayData) {
-        if self.header.save_pos_double {
+    fn pos_array(&self, pos: &[[f64; 3]], double: bool) -> (&'static str, ArrayData) {
+        if self.header.save_pos_double || double {
             ("Posd", ArrayData::Double3(pos.to_vec()))
         } else {
             (
@@ -608,16 +608,19 @@ impl PartWriter {
     /// Writes `Part_%04u.bi4`, appends the PART record to `PartInfo.ibi4` and, when there are
     /// excluded particles, a record to the current `PartOut_%03u.obi4`.
     pub fn write_part(&mut self, part: &PartData, excluded: Option<&Excluded>) -> Result<()> {
-        self.write_part_with(part, excluded, &[])
+        self.write_part_with(part, excluded, &[], false)
     }
 
     /// [`Self::write_part`] with extra per-particle float arrays after `Rhop` (variable
-    /// resolution: `Mass`, `Hvar`; docs/vr.md §5), each with one element per particle.
+    /// resolution: `Mass`, `Hvar`; docs/vr.md §5), each with one element per particle, and
+    /// the positions in double (`Posd`) when `pos_double` even without SavePosDouble (the
+    /// PARTs that get a PartExtra file, as DualSPHysics writes them: a restart point).
     pub fn write_part_with(
         &mut self,
         part: &PartData,
         excluded: Option<&Excluded>,
         extra: &[(&str, &[f32])],
+        pos_double: bool,
     ) -> Result<()> {
         let path = self.data_dir.join(part_file_name(part.cpart));
         let n = part.idp.len();
@@ -650,7 +653,7 @@ impl PartWriter {
         }
         let mut root = self.header.part_root(self.opts.no_rtimes);
         let mut it = self.part_item(part, self.opts.no_rtimes);
-        let (pname, pdata) = self.pos_array(part.pos);
+        let (pname, pdata) = self.pos_array(part.pos, pos_double);
         it.set_array("Idp", ArrayData::UInt(part.idp.to_vec()))
             .set_array(pname, pdata)
             .set_array("Vel", ArrayData::Float3(part.vel.to_vec()))
@@ -709,7 +712,7 @@ impl PartWriter {
         it.set("Cpart", Value::UInt(part.cpart))
             .set("TimeStep", Value::Double(part.time_step))
             .set("Nout", Value::UInt(k as u32));
-        let (pname, pdata) = self.pos_array(ex.pos);
+        let (pname, pdata) = self.pos_array(ex.pos, false);
         it.set_array("Idp", ArrayData::UInt(ex.idp.to_vec()))
             .set_array(pname, pdata)
             .set_array("Vel", ArrayData::Float3(ex.vel.to_vec()))

@@ -67,6 +67,10 @@ pub trait Stepper: Send {
             "Boundary=2 (mDBC) is not available with this solver: run with -dbc".into(),
         ))
     }
+    /// The mDBC ghost vectors by Idp (the PartExtra files' `Normals`); None without mDBC.
+    fn mdbc_ghosts(&self) -> Option<&[[f32; 3]]> {
+        None
+    }
     /// The forces at the current state computed with the pair loop in form `path`, without
     /// advancing (tests that compare the forms; None for solvers without the choice).
     fn forces_on(&mut self, _path: interaction::PairPath) -> Option<&interaction::Forces> {
@@ -129,6 +133,9 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SH: bool, C: Correction> Stepper
     fn set_mdbc(&mut self, ghost: Vec<[f32; 3]>) -> Result<()> {
         Sim::set_mdbc(self, ghost);
         Ok(())
+    }
+    fn mdbc_ghosts(&self) -> Option<&[[f32; 3]]> {
+        self.mdbc().map(|m| m.ghost.as_slice())
     }
     fn forces_on(&mut self, path: interaction::PairPath) -> Option<&interaction::Forces> {
         let keep = self.pair_path();

@@ -163,4 +163,10 @@ impl Stepper for Tracked {
     fn set_kgc_slip(&mut self, slip: Vec<bool>) {
         self.inner.set_kgc_slip(slip)
     }
+    fn set_mdbc(&mut self, ghost: Vec<[f32; 3]>) -> Result<()> {
+        self.inner.set_mdbc(ghost)
+    }
+    fn mdbc_ghosts(&self) -> Option<&[[f32; 3]]> {
+        self.inner.mdbc_ghosts()
+    }
 }

@@ -401,6 +401,15 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
         rss0,
         mem_measured: false,
         gauges: None,
+        extra_parts: if opts.sv.binx {
+            crate::io::part_extra::ExtraParts::parse(
+                &case.parameters.save_extra_parts,
+                "SaveExtraParts",
+            )?
+        } else {
+            None
+        },
+        app: app.clone(),
     };
     if let Some((mut set, warns)) = gauges.take() {
         set.dir = dirout.clone();

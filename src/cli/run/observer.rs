@@ -132,6 +132,10 @@ pub(super) struct Outputs {
     pub(super) mem_measured: bool,
     /// `<special><gauges>`, computed after the steps where they are due.
     pub(super) gauges: Option<crate::post::gauges::GaugeSet>,
+    /// `SaveExtraParts` (with Part files): the PARTs written with positions in double and,
+    /// for mDBC, a `PartExtra_%04u.bi4` (src/io/part_extra.rs).
+    pub(super) extra_parts: Option<crate::io::part_extra::ExtraParts>,
+    pub(super) app: String,
 }
 
 impl Observer for Outputs {
@@ -229,7 +233,26 @@ impl Observer for Outputs {
                 motive: &excluded.motive,
             };
             let extra = sim.extra_arrays();
-            w.write_part_with(&data, (!excluded.is_empty()).then_some(&ex), &extra)?;
+            let restart_point = self.extra_parts.as_ref().is_some_and(|e| e.wants(cpart));
+            w.write_part_with(
+                &data,
+                (!excluded.is_empty()).then_some(&ex),
+                &extra,
+                restart_point,
+            )?;
+            if let (true, Some(nor)) = (restart_point, sim.mdbc_ghosts()) {
+                let nbound = (self.counts[0] + self.counts[1] + self.counts[2]) as u32;
+                crate::io::part_extra::write(
+                    w.data_dir(),
+                    &self.app,
+                    nbound,
+                    self.counts[2] as u32,
+                    cpart,
+                    sim.step() as u32,
+                    time,
+                    nor,
+                )?;
+            }
         }
         if let Some(d) = &self.csv_dir {
             part_output::write_sv_csv(

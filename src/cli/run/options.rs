@@ -68,6 +68,8 @@ Usage: surge run <casepath> [<dirout>] [options]   (also: DualSPHysics* <casepat
   -svres:<0/1>          write Run.csv (default 1)
   -svtimers:<0/1>       accepted
   -saveposdouble:<0/1>  store positions as double in Part files
+  -svextraparts:<n|list> PARTs that get PartExtra_XXXX.bi4 (mDBC restart data): every n-th
+                        PART, or a list such as 2,10-20,30-60:10 (SaveExtraParts; default none)
   -nortimes:<0/1>       mask run code, date and run times in Part files (default 1)
   -csvsep:<0/1>         separator of the CSV files: 0 ';' (default), 1 ','
   -createdirs:<0/1>     create the output folders (default 1)
@@ -123,6 +125,7 @@ const KNOWN: &[&str] = &[
     "nortimes",
     "csvsep",
     "createdirs",
+    "svextraparts",
     "h",
     "help",
     "ver",
@@ -248,6 +251,8 @@ pub struct RunOptions {
     pub dbc: bool,
     /// `-mdbc`: Boundary=2 with SlipMode=1.
     pub mdbc: bool,
+    /// `-svextraparts:<v>`: SaveExtraParts.
+    pub sv_extra_parts: Option<String>,
 }
 
 fn f32r(v: f64) -> f64 {
@@ -362,6 +367,7 @@ pub fn parse_args(argv: &[String]) -> Result<Option<RunOptions>> {
             "saveposdouble",
             "csvsep",
             "createdirs",
+            "svextraparts",
         ],
     );
     a.check_known(TOOL, KNOWN)?;
@@ -724,6 +730,19 @@ pub fn parse_args(argv: &[String]) -> Result<Option<RunOptions>> {
         ';'
     };
     let createdirs = flag01(&a, "createdirs", true)?;
+    let sv_extra_parts = match a.get("svextraparts") {
+        None => None,
+        Some(None) => {
+            return Err(Error::Usage(
+                "run: -svextraparts needs a value: -svextraparts:<n> or -svextraparts:<list>"
+                    .into(),
+            ));
+        }
+        Some(Some(v)) => Some(v.to_string()),
+    };
+    if let Some(v) = &sv_extra_parts {
+        crate::io::part_extra::ExtraParts::parse(v, "run: -svextraparts")?;
+    }
     Ok(Some(RunOptions {
         casepath,
         dirout: PathBuf::from(dirout),
@@ -759,6 +778,7 @@ pub fn parse_args(argv: &[String]) -> Result<Option<RunOptions>> {
         vres_flag,
         dbc: a.has("dbc"),
         mdbc: a.has("mdbc"),
+        sv_extra_parts,
     }))
 }
 
@@ -772,6 +792,9 @@ pub fn apply_overrides(opts: &RunOptions, case: &mut LoadedCase) {
     if opts.mdbc {
         p.boundary = 2;
         p.slip_mode = 1;
+    }
+    if let Some(v) = &opts.sv_extra_parts {
+        p.save_extra_parts = v.clone();
     }
     if let Some(v) = opts.vr {
         p.variable_resolution = v;

@@ -121,6 +121,7 @@ pub(super) fn parameters_text(
         "SavePosDouble={}",
         b(case.parameters.save_pos_double != 0)
     );
+    let _ = writeln!(s, "SvExtraParts=\"{}\"", case.parameters.save_extra_parts);
     if cfg.mdbc {
         // DualSPHysics's lines for SlipMode 1 (no corrector pass, no penetration control).
         let _ = writeln!(
