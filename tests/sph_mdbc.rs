@@ -310,6 +310,10 @@ fn unsupported_mdbc_settings_fail_naming_them() {
         &["run", s(&case), s(&out), "-mdbc", "-dbc"],
         &["-dbc", "-mdbc"],
     );
+    surge_fails(
+        &["run", s(&case), s(&out), "-ddt:1", "-tmax:0.01"],
+        &["DensityDT=1", "mDBC"],
+    );
     // SlipMode 2 in the case XML.
     let xml = case.with_extension("xml");
     let text = std::fs::read_to_string(&xml).unwrap();

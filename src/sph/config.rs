@@ -102,6 +102,13 @@ impl RunConfig {
                 p.slip_mode
             )));
         }
+        if p.boundary == 2 && p.density_dt == 1 {
+            // Spec §6.4: with mDBC the boundary neighbours take part in Molteni's term
+            // instead of switching it off, a pair term surge's loops do not have.
+            return Err(Error::Usage(
+                "DensityDT=1 (Molteni) with Boundary=2 (mDBC) is not supported: with mDBC the boundary neighbours contribute to Molteni's term, which surge does not implement; use DensityDT=2 or 3 (Fourtakas), or -dbc".into(),
+            ));
+        }
         if p.boundary == 2 && p.kgc_walls != 0 {
             return Err(Error::Usage(
                 "KgcWalls=1 (Neumann walls of the correction) and Boundary=2 (mDBC) both set the wall densities: choose one (Boundary=1 with KgcWalls=1, or KgcWalls=0)".into(),
