@@ -470,3 +470,161 @@ fn mdbc_run_restarts_from_its_extra_parts() {
         &["PartExtra_0002.bi4", "SaveExtraParts"],
     );
 }
+
+/// A 3D basin with mDBC walls (the 4x4 extrapolation, normals on five wall planes): 2 m x 1 m
+/// of water 1 m deep, dp 0.1 m (2,000 fluid particles, three wall layers).
+const STILL_WATER_3D: &str = r##"<?xml version="1.0" encoding="UTF-8" ?>
+<case>
+    <casedef>
+        <constantsdef>
+            <gravity x="0" y="0" z="-9.81" />
+            <rhop0 value="1000" />
+            <rhopgradient value="2" />
+            <hswl value="0" auto="true" />
+            <gamma value="7" />
+            <speedsystem value="0" auto="true" />
+            <coefsound value="10" />
+            <speedsound value="0" auto="true" />
+            <coefh value="1.0" />
+            <cflnumber value="0.2" />
+        </constantsdef>
+        <mkconfig boundcount="240" fluidcount="9" />
+        <geometry>
+            <definition dp="0.1">
+                <pointref x="#Dp/2" y="#Dp/2" z="#Dp/2" />
+                <pointmin x="-1" y="-1.5" z="-1" />
+                <pointmax x="3" y="1.5" z="2" />
+            </definition>
+            <commands>
+                <list name="GeometryForNormals">
+                    <setactive drawpoints="0" drawshapes="1" />
+                    <setshapemode>actual | bound</setshapemode>
+                    <setnormalinvert invert="true" />
+                    <setmkbound mk="0" />
+                    <drawbox>
+                        <boxfill>bottom | left | right | front | back</boxfill>
+                        <point x="0" y="-0.5" z="0" />
+                        <size x="2" y="1" z="1.2" />
+                    </drawbox>
+                    <shapeout file="hdp" />
+                    <resetdraw />
+                </list>
+                <mainlist>
+                    <runlist name="GeometryForNormals" />
+                    <setdrawmode mode="full" />
+                    <setmkfluid mk="0" />
+                    <drawbox>
+                        <boxfill>solid</boxfill>
+                        <point x="0" y="-0.5" z="0" />
+                        <size x="2" y="1" z="#1-Dp/2" />
+                    </drawbox>
+                    <setmkbound mk="0" />
+                    <drawbox>
+                        <boxfill>bottom | left | right | front | back</boxfill>
+                        <point x="0" y="-0.5" z="0" />
+                        <size x="2" y="1" z="1.2" />
+                        <layers vdp="0.5,1.5,2.5" />
+                    </drawbox>
+                </mainlist>
+            </commands>
+        </geometry>
+        <normals active="true">
+            <norgeometry>
+                <geometryfile file="[CaseName]_hdp_Actual.vtk" />
+                <distanceh v="4.0" />
+            </norgeometry>
+        </normals>
+    </casedef>
+    <execution>
+        <parameters>
+            <parameter key="Boundary" value="2" />
+            <parameter key="SlipMode" value="1" />
+            <parameter key="StepAlgorithm" value="2" />
+            <parameter key="Kernel" value="2" />
+            <parameter key="ViscoTreatment" value="1" />
+            <parameter key="Visco" value="0.05" />
+            <parameter key="ViscoBoundFactor" value="1" />
+            <parameter key="DensityDT" value="2" />
+            <parameter key="DensityDTvalue" value="0.1" />
+            <parameter key="TimeMax" value="2" />
+            <parameter key="TimeOut" value="0.25" />
+            <simulationdomain>
+                <posmin x="default" y="default" z="default" />
+                <posmax x="default" y="default" z="default + 20%" />
+            </simulationdomain>
+        </parameters>
+    </execution>
+</case>
+"##;
+
+/// The 3D path of mDBC end to end: GenCase's normals of a 3D tank (floor, four walls), the
+/// ghost vectors and the 4x4 system, on still water; pressure averaged over t = 0.5-1.5 s at
+/// probes on the mid-plane y = 0 (the acoustic period 4H/c0 is 0.13 s).
+#[test]
+fn still_water_3d_with_mdbc_walls_is_hydrostatic() {
+    let tmp = tempfile::tempdir().unwrap();
+    let def = tmp.path().join("SW3_Def.xml");
+    std::fs::write(&def, STILL_WATER_3D).unwrap();
+    let case = CaseDef::load(&def, &LoadOptions { dp: None }).unwrap();
+    let g = generate(&case).unwrap();
+    let phys = setup::physical(&g);
+    let cfg = RunConfig::from_parameters(&case.parameters, g.constants.cflnumber).unwrap();
+    assert!(cfg.mdbc);
+    let map = setup::default_map(&g, phys.h, &case.parameters.simulation_domain, cfg.periodic);
+    let p0 = setup::particles(&g);
+    let nfluid0 = p0.nfluid();
+    assert_eq!(nfluid0, 20 * 10 * 10);
+    let nor = g.bound_nor.as_ref().unwrap();
+    // The first layer of the floor and of the side wall y = −0.5 point to their planes.
+    let (mut nfloor, mut nside) = (0, 0);
+    for b in 0..p0.npb {
+        let q = p0.pos[b];
+        let inner = (0.3..1.7).contains(&q[0]);
+        if inner && (q[2] + 0.05).abs() < 1e-9 && q[1].abs() < 0.3 {
+            assert!((nor[b][2] - 0.05).abs() < 1e-6 && nor[b][0] == 0.0 && nor[b][1] == 0.0);
+            nfloor += 1;
+        }
+        if inner && (q[1] + 0.55).abs() < 1e-9 && (0.3..0.7).contains(&q[2]) {
+            assert!((nor[b][1] - 0.05).abs() < 1e-6 && nor[b][0] == 0.0 && nor[b][2] == 0.0);
+            nside += 1;
+        }
+    }
+    assert!(nfloor > 0 && nside > 0);
+    let mut sim = build(cfg, phys, p0, map, 0.0).unwrap();
+    sim.set_mdbc(ghost_vectors(nor)).unwrap();
+    let (rho0, gz, depth) = (1000.0f64, 9.81f64, 1.0f64);
+    let hp = HydroParams {
+        h: phys.h,
+        two_d: false,
+        massfluid: phys.massfluid as f64,
+        b: phys.b as f64,
+        gamma: 7.0,
+        rho0,
+        g: gz,
+        depth,
+    };
+    let mut avg = PressureAverage::new(&[0.5, 1.0, 1.5], &[0.2, 0.5, 0.8]);
+    let mut zmin = f64::INFINITY;
+    let mut t = 0.5;
+    while t <= 1.5 + 1e-9 {
+        while sim.time() < t {
+            sim.advance().unwrap();
+        }
+        let p = sim.particles();
+        assert_eq!(p.nfluid(), nfluid0, "no fluid particle may be lost");
+        avg.add(&p.pos[p.npb..], &p.rhop[p.npb..], &hp);
+        zmin = (p.npb..p.len()).map(|i| p.pos[i][2]).fold(zmin, f64::min);
+        t += 0.02;
+    }
+    for (q, mean, exact, err) in avg.table(&hp) {
+        eprintln!("{q:?}: p {mean:.0} Pa, rho0 g (H-z) {exact:.0} Pa, error {err:.4}");
+    }
+    let worst = avg.worst(&hp);
+    eprintln!("worst {worst:.4} of rho0 g H; lowest fluid z {zmin:.4} m");
+    // Measured 0.0217 (the 2D basin: 0.0218), all probes high as in 2D. 0.04 is the DBC
+    // basin's bound: a wrong 3D system (e.g. the y column or row missing, the wall
+    // particles' density not following the fluid) moves the floor pressure by far more.
+    assert!(worst < 0.04, "3D pressure error {worst:.4} of rho0 g H");
+    // The fluid stays at dp/2 = 0.05 m from the floor (measured 0.0488 m); 0.4 dp.
+    assert!(zmin > 0.04, "fluid at z = {zmin} near the floor");
+}
