@@ -577,15 +577,14 @@ fn still_water_3d_with_mdbc_walls_is_hydrostatic() {
     let nor = g.bound_nor.as_ref().unwrap();
     // The first layer of the floor and of the side wall y = −0.5 point to their planes.
     let (mut nfloor, mut nside) = (0, 0);
-    for b in 0..p0.npb {
-        let q = p0.pos[b];
+    for (q, n) in p0.pos[..p0.npb].iter().zip(nor) {
         let inner = (0.3..1.7).contains(&q[0]);
         if inner && (q[2] + 0.05).abs() < 1e-9 && q[1].abs() < 0.3 {
-            assert!((nor[b][2] - 0.05).abs() < 1e-6 && nor[b][0] == 0.0 && nor[b][1] == 0.0);
+            assert!((n[2] - 0.05).abs() < 1e-6 && n[0] == 0.0 && n[1] == 0.0);
             nfloor += 1;
         }
         if inner && (q[1] + 0.55).abs() < 1e-9 && (0.3..0.7).contains(&q[2]) {
-            assert!((nor[b][1] - 0.05).abs() < 1e-6 && nor[b][0] == 0.0 && nor[b][2] == 0.0);
+            assert!((n[1] - 0.05).abs() < 1e-6 && n[0] == 0.0 && n[2] == 0.0);
             nside += 1;
         }
     }
