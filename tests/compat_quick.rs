@@ -1,5 +1,5 @@
-//! `surge compat --quick` (issue 8) end to end: the accuracy cases of the tier (hydrostatic,
-//! dam break, Poiseuille, 2D piston waves) at three coarse resolutions with the baseline option,
+//! `surge compat --quick` (issue 8) end to end: the accuracy cases of the tier (hydrostatic
+//! with DBC and with mDBC walls, dam break, Poiseuille, 2D piston waves) at three coarse resolutions with the baseline option,
 //! the stability tier and the cheap official run scripts through `surge shims`. The suite itself fails (exit status 1) when an error exceeds its threshold, a
 //! stiff case produces NaN without a diagnosis or a drop-in script fails; this test asserts that
 //! it passes and that its three outputs are there and consistent.
@@ -26,7 +26,13 @@ fn quick_tier_passes_and_writes_its_report() {
     );
     // The cases of the quick tier, at three resolutions each, finished with a finite error
     // (piston2d: the moving piston makes waves at the gauges; compat/README.md).
-    for case in ["hydrostatic", "dambreak2d", "poiseuille", "piston2d"] {
+    for case in [
+        "hydrostatic",
+        "hydrostatic_mdbc",
+        "dambreak2d",
+        "poiseuille",
+        "piston2d",
+    ] {
         let ok: Vec<&str> = csv
             .lines()
             .filter(|l| l.starts_with(&format!("{case},baseline,")) && l.contains(",ok,"))

@@ -252,12 +252,21 @@ pub const LID_CAVITY: &str = include_str!("../../xml_cases/LidCavity2D_Def.xml")
 
 /// The bundled cavity at Re 400: ν = U L / Re = 0.0025 m²/s (the lid strip is made for
 /// TimeMax 30 s, the longest run of the cavity cases).
+pub fn lid_cavity_mdbc_re400_xml(_dp: f64) -> String {
+    super::xmledit::set_parameter(LID_CAVITY_MDBC, "Visco", "0.0025")
+        .expect("xml_cases/LidCavity2D_mDBC_Def.xml has a Visco parameter (unit-tested)")
+}
+
 pub fn lid_cavity_re400_xml(_dp: f64) -> String {
     super::xmledit::set_parameter(LID_CAVITY, "Visco", "0.0025")
         .expect("xml_cases/LidCavity2D_Def.xml has a Visco parameter (unit-tested)")
 }
 
 pub const STILL_WATER: &str = include_str!("../../xml_cases/StillWater2D_Def.xml");
+/// The still basin with mDBC walls (docs/mdbc.md §3).
+pub const STILL_WATER_MDBC: &str = include_str!("../../xml_cases/StillWater2D_mDBC_Def.xml");
+/// The lid-driven cavity with mDBC walls and lid (docs/mdbc.md §4).
+pub const LID_CAVITY_MDBC: &str = include_str!("../../xml_cases/LidCavity2D_mDBC_Def.xml");
 pub const PISTON_TANK: &str = include_str!("../../compat/cases/PistonTank2D_Def.xml");
 /// The still basin with its right part refined (dpratio 2): the VR options' hydrostatic case.
 pub const STILL_WATER_VR: &str = include_str!("../../xml_cases/StillWaterVR2D_Def.xml");
@@ -281,6 +290,7 @@ const CAVITY400_DPS_FULL: &[f64] = &[0.05, 0.04, 0.033];
 const CAVITY400_TMAX: f64 = 10.0;
 const CAVITY400_THRESHOLD: f64 = 0.27;
 const CAVITY400_THRESHOLD_REASON: &str = "measured over t = 9-10 s (compat --full --only cavity400): baseline 0.217 / 0.232 / 0.219 U rms at dp 0.05 / 0.04 / 0.033, kgc1 0.194 / 0.198 / 0.195, kgc2 0.203 / 0.205 / 0.205, flat in dp; KGC 1 is not settled at t = 10 s (at dp 0.04 it rises to 0.212 by t = 23 s and stays there, the baseline holds 0.225-0.235 from t = 4 to 30 s; docs/kgc.md 11.1); the vortex stays far too weak at these dps because the sliding DBC lid's density ratchets up and pushes the fluid off the lid, so the bound says only that the lid drives the cavity the right way: a fluid at rest scores 0.323 U against the same table points";
+const CAVITY400_MDBC_THRESHOLD_REASON: &str = "the DBC cavity's bound (a fluid at rest scores 0.323 U); with mDBC the lid's density follows the fluid and the vortex develops: at dp 0.04 the baseline is 0.141 U over t = 9-10 s and settles at 0.122-0.127 U by t = 20-30 s (DBC 0.232); KGC 1 and 2 let fluid through these walls (docs/mdbc.md 4)";
 const CAVITY400_TALK_THRESHOLD_REASON: &str = "the bound of the coarse cavity400 case (a fluid at rest scores 0.323 U); not measured at the talk's dps (hours per run), where the error should fall, unless the sliding-lid ratchet of DBC (docs/kgc.md 11.1) dominates there too";
 
 /// The accuracy cases.
@@ -309,6 +319,30 @@ pub fn accuracy_cases() -> Vec<AccuracyCase> {
             needs: "",
             vr_source: Some(Source::Bundled("StillWaterVR2D", STILL_WATER_VR)),
             only_options: &[],
+            on_request: false,
+        },
+        AccuracyCase {
+            name: "hydrostatic_mdbc",
+            what: "the still basin with mDBC walls (xml_cases/StillWater2D_mDBC_Def.xml, Boundary=2): pressure at x = 7.5, 15, 22.5 m",
+            source: Source::Bundled("StillWater2D_mDBC", STILL_WATER_MDBC),
+            dps_quick: &[1.0, 0.75, 0.5],
+            dps_full: &[1.0, 0.75, 0.6, 0.5],
+            // As the DBC basin (the same column, the same acoustic period).
+            tmax: 6.0,
+            tout: 0.05,
+            measure: Measure::Hydrostatic {
+                depth: 15.0,
+                sections: &[7.5, 15.0, 22.5],
+                heights: &[2.0, 5.0, 8.0, 11.0, 14.0],
+                t_settle: 2.0,
+            },
+            error_name: "max |p - rho0 g (H-z)| / (rho0 g H)",
+            threshold: 0.04,
+            threshold_reason: "the DBC basin's bound; measured 2.2% at dp 0.5 (tests/sph_mdbc.rs; DBC 2.8%), the probes high by 0.1% under the surface to 2.2% at z = 2 m (docs/mdbc.md 3)",
+            needs: "mDBC (Boundary=2)",
+            vr_source: None,
+            // surge's VR integrator has DBC walls only (docs/mdbc.md 7).
+            only_options: &["baseline", "kgc1", "kgc2"],
             on_request: false,
         },
         AccuracyCase {
@@ -487,6 +521,26 @@ pub fn accuracy_cases() -> Vec<AccuracyCase> {
             on_request: false,
         },
         AccuracyCase {
+            name: "cavity400_mdbc",
+            what: "lid-driven cavity at Re 400 with mDBC walls and lid (xml_cases/LidCavity2D_mDBC_Def.xml with Visco 0.0025): centreline velocities vs Ghia et al. (1982), averaged over t = 9-10 s",
+            source: Source::Template(lid_cavity_mdbc_re400_xml),
+            dps_quick: &[],
+            dps_full: CAVITY400_DPS_FULL,
+            tmax: CAVITY400_TMAX,
+            tout: 0.1,
+            measure: Measure::Cavity {
+                re: 400,
+                t_avg: 1.0,
+            },
+            error_name: "rms |u - u_Ghia| / U over both centrelines",
+            threshold: CAVITY400_THRESHOLD,
+            threshold_reason: CAVITY400_MDBC_THRESHOLD_REASON,
+            needs: "moving boundaries (<motion> mvrect), mDBC (Boundary=2)",
+            vr_source: None,
+            only_options: &["baseline", "kgc1", "kgc2"],
+            on_request: false,
+        },
+        AccuracyCase {
             name: "cavity400_talk",
             what: "the talk's convergence study: lid-driven cavity at Re 400 at dp 0.01, 0.007, 0.005 to t = 30 s (the lid strip's length), centreline velocities vs Ghia et al. (1982) averaged over t = 28-30 s; hours per run, so only on request (--only cavity400_talk)",
             source: Source::Template(lid_cavity_re400_xml),
@@ -522,9 +576,10 @@ mod tests {
 
     #[test]
     fn cavity_template_sets_the_re400_viscosity() {
-        let x = lid_cavity_re400_xml(0.04);
-        assert!(x.contains("key=\"Visco\" value=\"0.0025\""), "{x}");
-        assert_eq!(x.matches("value=\"0.01\"").count(), 0);
+        for x in [lid_cavity_re400_xml(0.04), lid_cavity_mdbc_re400_xml(0.04)] {
+            assert!(x.contains("key=\"Visco\" value=\"0.0025\""), "{x}");
+            assert_eq!(x.matches("value=\"0.01\"").count(), 0);
+        }
         // Only the talk's study is on request; every other case runs in its tier.
         let cases = accuracy_cases();
         let req: Vec<_> = cases
