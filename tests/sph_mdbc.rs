@@ -170,9 +170,8 @@ fn still_water_with_mdbc_walls_is_hydrostatic() {
     }
 }
 
-/// The front of the dam break in a PART: the largest x of the fluid in the bottom layer
-/// (z < 0.15 m), and the fluid count.
-fn front(part: &Path, nbound: u64) -> (f64, usize) {
+/// Idp and positions (Posd or Pos) of a Part file.
+fn idp_and_pos(part: &Path) -> (Vec<u32>, Vec<[f64; 3]>) {
     let root = bi4::read_file(part, None).unwrap();
     let it = root
         .items
@@ -194,6 +193,13 @@ fn front(part: &Path, nbound: u64) -> (f64, usize) {
         },
         _ => panic!("no positions"),
     };
+    (idp, pos)
+}
+
+/// The front of the dam break in a PART: the largest x of the fluid in the bottom layer
+/// (z < 0.15 m), and the fluid count.
+fn front(part: &Path, nbound: u64) -> (f64, usize) {
+    let (idp, pos) = idp_and_pos(part);
     let fluid: Vec<&[f64; 3]> = idp
         .iter()
         .zip(&pos)
@@ -340,27 +346,7 @@ fn unsupported_mdbc_settings_fail_naming_them() {
 
 /// The positions of a Part file by Idp.
 fn part_positions(part: &Path) -> Vec<[f64; 3]> {
-    let root = bi4::read_file(part, None).unwrap();
-    let it = root
-        .items
-        .iter()
-        .find(|i| i.name.starts_with("PART_"))
-        .unwrap();
-    let idp = match &it.array("Idp").unwrap().data {
-        ArrayData::UInt(v) => v.clone(),
-        _ => panic!("Idp"),
-    };
-    let pos: Vec<[f64; 3]> = match (it.array("Posd"), it.array("Pos")) {
-        (Some(a), _) => match &a.data {
-            ArrayData::Double3(v) => v.clone(),
-            _ => panic!("Posd"),
-        },
-        (None, Some(a)) => match &a.data {
-            ArrayData::Float3(v) => v.iter().map(|p| p.map(|x| x as f64)).collect(),
-            _ => panic!("Pos"),
-        },
-        _ => panic!("no positions"),
-    };
+    let (idp, pos) = idp_and_pos(part);
     let mut out = vec![[0.0; 3]; idp.len()];
     for (id, q) in idp.iter().zip(pos) {
         out[*id as usize] = q;
