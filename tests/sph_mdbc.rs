@@ -11,10 +11,28 @@ use std::path::Path;
 use surge::case::{CaseDef, LoadOptions};
 use surge::compat::measures::{HydroParams, PressureAverage};
 use surge::generator::generate;
-use surge::io::bi4::{self, ArrayData};
+use surge::io::bi4;
+use surge::io::solver_case::{load_case, read_part_extra_normals};
+use surge::post::part::read_snapshot;
 use surge::sph::config::{RunConfig, StepAlgorithm};
+use surge::sph::sim::Physical;
 use surge::sph::sim::mdbc::ghost_vectors;
 use surge::sph::{build, setup};
+
+/// The probe constants of compat's hydrostatic measure for a basin of `depth` (γ = 7,
+/// ρ0 = 1000, g = 9.81, as the cases here).
+fn hydro_params(phys: &Physical, two_d: bool, depth: f64) -> HydroParams {
+    HydroParams {
+        h: phys.h,
+        two_d,
+        massfluid: phys.massfluid as f64,
+        b: phys.b as f64,
+        gamma: 7.0,
+        rho0: 1000.0,
+        g: 9.81,
+        depth,
+    }
+}
 
 /// What one still-water run measured.
 struct StillWater {
@@ -62,16 +80,7 @@ fn still_water(step: Option<StepAlgorithm>) -> StillWater {
     let mut sim = build(cfg, phys, p0, map, 0.0).unwrap();
     sim.set_mdbc(ghost_vectors(nor)).unwrap();
     let (rho0, gz, depth) = (1000.0f64, 9.81f64, 15.0f64);
-    let hp = HydroParams {
-        h: phys.h,
-        two_d: true,
-        massfluid: phys.massfluid as f64,
-        b: phys.b as f64,
-        gamma: 7.0,
-        rho0,
-        g: gz,
-        depth,
-    };
+    let hp = hydro_params(&phys, true, depth);
     let pressure = |r: f32| phys.b as f64 * ((r as f64 / rho0).powi(7) - 1.0);
     let mut avg = PressureAverage::new(&[7.5, 15.0, 22.5], &[2.0, 5.0, 8.0, 11.0, 14.0]);
     let (mut wall_sum, mut wall_n) = (0.0f64, 0usize);
@@ -170,39 +179,14 @@ fn still_water_with_mdbc_walls_is_hydrostatic() {
     }
 }
 
-/// Idp and positions (Posd or Pos) of a Part file.
-fn idp_and_pos(part: &Path) -> (Vec<u32>, Vec<[f64; 3]>) {
-    let root = bi4::read_file(part, None).unwrap();
-    let it = root
-        .items
-        .iter()
-        .find(|i| i.name.starts_with("PART_"))
-        .unwrap();
-    let idp = match &it.array("Idp").unwrap().data {
-        ArrayData::UInt(v) => v.clone(),
-        _ => panic!("Idp"),
-    };
-    let pos: Vec<[f64; 3]> = match (it.array("Posd"), it.array("Pos")) {
-        (Some(a), _) => match &a.data {
-            ArrayData::Double3(v) => v.clone(),
-            _ => panic!("Posd"),
-        },
-        (None, Some(a)) => match &a.data {
-            ArrayData::Float3(v) => v.iter().map(|p| p.map(|x| x as f64)).collect(),
-            _ => panic!("Pos"),
-        },
-        _ => panic!("no positions"),
-    };
-    (idp, pos)
-}
-
 /// The front of the dam break in a PART: the largest x of the fluid in the bottom layer
 /// (z < 0.15 m), and the fluid count.
 fn front(part: &Path, nbound: u64) -> (f64, usize) {
-    let (idp, pos) = idp_and_pos(part);
+    let snap = read_snapshot(part).unwrap();
+    let (idp, pos) = (&snap.arrays.idp, &snap.arrays.pos);
     let fluid: Vec<&[f64; 3]> = idp
         .iter()
-        .zip(&pos)
+        .zip(pos)
         .filter(|(id, _)| **id as u64 >= nbound)
         .map(|(_, p)| p)
         .collect();
@@ -346,9 +330,9 @@ fn unsupported_mdbc_settings_fail_naming_them() {
 
 /// The positions of a Part file by Idp.
 fn part_positions(part: &Path) -> Vec<[f64; 3]> {
-    let (idp, pos) = idp_and_pos(part);
-    let mut out = vec![[0.0; 3]; idp.len()];
-    for (id, q) in idp.iter().zip(pos) {
+    let a = read_snapshot(part).unwrap().arrays;
+    let mut out = vec![[0.0; 3]; a.idp.len()];
+    for (id, q) in a.idp.iter().zip(a.pos) {
         out[*id as usize] = q;
     }
     out
@@ -380,32 +364,17 @@ fn mdbc_run_restarts_from_its_extra_parts() {
     let runout = std::fs::read_to_string(out.join("Run.out")).unwrap();
     assert!(runout.contains("SvExtraParts=\"2\""), "{runout}");
     // The selected PARTs keep positions in double (a restart point), the others single.
-    let has_posd = |k: u32| {
-        let root = bi4::read_file(&data.join(format!("Part_{k:04}.bi4")), None).unwrap();
-        let it = root
-            .items
-            .iter()
-            .find(|i| i.name.starts_with("PART_"))
-            .unwrap();
-        it.array("Posd").is_some()
+    let single = |k: u32| {
+        read_snapshot(&data.join(format!("Part_{k:04}.bi4")))
+            .unwrap()
+            .arrays
+            .single
     };
-    assert!(has_posd(2) && !has_posd(1));
+    assert!(!single(2) && single(1));
     // The ghost vectors are GenCase's normals doubled (fixed walls: unchanged through the run).
-    let extra = bi4::read_file(&data.join("PartExtra_0002.bi4"), Some("JPartExtraBi4")).unwrap();
-    let ghosts = match &extra.array("Normals").unwrap().data {
-        ArrayData::Float3(v) => v.clone(),
-        _ => panic!("Normals"),
-    };
-    let cb = bi4::read_file(&case.with_extension("bi4"), None).unwrap();
-    let it = cb
-        .items
-        .iter()
-        .find(|i| i.array("BoundNor").is_some())
-        .unwrap();
-    let nor = match &it.array("BoundNor").unwrap().data {
-        ArrayData::Float3(v) => v.clone(),
-        _ => panic!("BoundNor"),
-    };
+    let lc = load_case(&case).unwrap();
+    let ghosts = read_part_extra_normals(&data, 2, lc.counts).unwrap();
+    let nor = lc.bound_nor.clone().unwrap();
     assert_eq!(ghosts.len(), nor.len());
     assert!(
         ghosts
@@ -577,17 +546,8 @@ fn still_water_3d_with_mdbc_walls_is_hydrostatic() {
     assert!(nfloor > 0 && nside > 0);
     let mut sim = build(cfg, phys, p0, map, 0.0).unwrap();
     sim.set_mdbc(ghost_vectors(nor)).unwrap();
-    let (rho0, gz, depth) = (1000.0f64, 9.81f64, 1.0f64);
-    let hp = HydroParams {
-        h: phys.h,
-        two_d: false,
-        massfluid: phys.massfluid as f64,
-        b: phys.b as f64,
-        gamma: 7.0,
-        rho0,
-        g: gz,
-        depth,
-    };
+    let depth = 1.0f64;
+    let hp = hydro_params(&phys, false, depth);
     let mut avg = PressureAverage::new(&[0.5, 1.0, 1.5], &[0.2, 0.5, 0.8]);
     let mut zmin = f64::INFINITY;
     let mut t = 0.5;

@@ -225,7 +225,6 @@ impl LoadedCase {
         }
     }
 
-    /// Moves the loaded particles into the solver's store (boundaries first, as in the file).
     /// The mDBC ghost vectors by Idp (src/sph/mdbc.rs): the Case.bi4 `BoundNor` doubled
     /// (particle → boundary surface → ghost node, as DualSPHysics does at start), or on a
     /// restart the `PartExtra` normals as they are. An error when the case has no valid
@@ -248,6 +247,7 @@ impl LoadedCase {
         })
     }
 
+    /// Moves the loaded particles into the solver's store (boundaries first, as in the file).
     pub fn take_particles(&mut self) -> Result<crate::sph::particles::Particles> {
         use crate::sph::particles::{FLUID, Particles};
         let kind: Vec<u8> = self.idp.iter().map(|&i| self.kind_of(i) as u8).collect();

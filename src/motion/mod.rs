@@ -197,6 +197,28 @@ impl MotionDriver {
         }
     }
 
+    /// The transform of the last step ([`MotionDriver::apply`]) of boundary particle `i`; None
+    /// when it is not a moving particle or its object did not move.
+    fn step_of(&self, p: &Particles, i: usize) -> Option<Xform> {
+        if p.kind[i] != MOVING {
+            return None;
+        }
+        let r = self.ref_of[(p.idp[i] - self.first_moving) as usize];
+        self.step.get(r as usize).copied().flatten()
+    }
+
+    /// Turns the mDBC ghost vectors `nor` (by Idp) of the moving particles with the rotation
+    /// of the step [`MotionDriver::apply`] just made (translations leave them unchanged).
+    pub fn rotate_normals(&self, p: &Particles, nor: &mut [[f32; 3]]) {
+        for i in 0..p.npb {
+            if let Some(m) = self.step_of(p, i).filter(|m| m.rotates)
+                && let Some(n) = nor.get_mut(p.idp[i] as usize)
+            {
+                *n = m.rotate(n.map(|x| x as f64)).map(|x| x as f32);
+            }
+        }
+    }
+
     /// Moves the moving-boundary particles from t to t+dt and gives them the step velocity
     /// Δx/dt (spec §10.3); the others keep the velocity the integrator gave them (zero).
     pub fn apply(&mut self, p: &mut Particles, t: f64, dt: f64) {
@@ -206,11 +228,7 @@ impl MotionDriver {
         }
         let inv_dt = 1.0 / dt;
         for i in 0..p.npb {
-            if p.kind[i] != MOVING {
-                continue;
-            }
-            let r = self.ref_of[(p.idp[i] - self.first_moving) as usize];
-            let Some(m) = self.step.get(r as usize).copied().flatten() else {
+            let Some(m) = self.step_of(p, i) else {
                 continue;
             };
             let x = p.pos[i];
@@ -222,29 +240,6 @@ impl MotionDriver {
                 // Linear motion: v = Δx/dt exactly (the motion module's `linvel`).
                 p.vel[i] = m.t.map(|d| (d * inv_dt) as f32);
                 p.pos[i] = [x[0] + m.t[0], x[1] + m.t[1], x[2] + m.t[2]];
-            }
-        }
-    }
-}
-
-impl MotionDriver {
-    /// Turns the mDBC ghost vectors `nor` (by Idp) of the moving particles with the rotation
-    /// of the step [`MotionDriver::apply`] just made (translations leave them unchanged).
-    pub fn rotate_normals(&self, p: &Particles, nor: &mut [[f32; 3]]) {
-        for i in 0..p.npb {
-            if p.kind[i] != MOVING {
-                continue;
-            }
-            let r = self.ref_of[(p.idp[i] - self.first_moving) as usize];
-            let Some(m) = self.step.get(r as usize).copied().flatten() else {
-                continue;
-            };
-            if !m.rotates {
-                continue;
-            }
-            if let Some(n) = nor.get_mut(p.idp[i] as usize) {
-                let v = m.rotate(n.map(|x| x as f64));
-                *n = v.map(|x| x as f32);
             }
         }
     }

@@ -32,7 +32,7 @@
 //! (`MotionDriver::rotate_normals`); a translation leaves them unchanged.
 use super::Sim;
 use crate::kgc::correction::Correction;
-use crate::sph::cells::for_neighbour_rows;
+use crate::sph::cells::{CellGrid, CellRanges, for_neighbour_rows};
 use crate::sph::kernel::Kernel;
 use crate::sph::periodic::Periodicity;
 use crate::sph::physics::{Ddt, Viscosity};
@@ -47,17 +47,6 @@ pub struct Mdbc {
     /// By Idp (boundary particles only): the vector from the particle to its ghost node, zero
     /// where the particle has no normal.
     pub ghost: Vec<[f32; 3]>,
-    /// The last pass: boundary particles that used the first-order extrapolation, the Shepard
-    /// value, and ρ0 (no fluid around the ghost node).
-    pub last: MdbcCounts,
-}
-
-/// How the boundary densities of one pass were obtained.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct MdbcCounts {
-    pub linear: usize,
-    pub shepard: usize,
-    pub empty: usize,
 }
 
 /// How a ghost node's density was obtained.
@@ -78,10 +67,10 @@ pub struct GhostSums {
 
 impl GhostSums {
     /// Adds fluid neighbour j: `w` = W_gj, `fac` = W'(r)/r, `dx` = r_g − r_j, its mass and
-    /// volume.
-    #[inline]
-    pub fn add(&mut self, two_d: bool, w: f64, fac: f64, dx: [f64; 3], mass: f64, vol: f64) {
-        let (n, axes): (usize, &[usize]) = if two_d { (3, &[0, 2]) } else { (4, &[0, 1, 2]) };
+    /// volume. `TWO_D` (fixed for the run) drops the y row and column.
+    #[inline(always)]
+    pub fn add<const TWO_D: bool>(&mut self, w: f64, fac: f64, dx: [f64; 3], mass: f64, vol: f64) {
+        let (n, axes): (usize, &[usize]) = if TWO_D { (3, &[0, 2]) } else { (4, &[0, 1, 2]) };
         // Row values [W, ∂W…] and column values [1, dx…].
         let mut row = [0.0; 4];
         let mut col = [0.0; 4];
@@ -170,10 +159,7 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
     /// Switches mDBC on with the ghost vectors `ghost` by Idp (particle → ghost node: the
     /// Case.bi4 normals doubled, or a restart's `Normals` as they are).
     pub fn set_mdbc(&mut self, ghost: Vec<[f32; 3]>) {
-        self.mdbc = Some(Box::new(Mdbc {
-            ghost,
-            last: MdbcCounts::default(),
-        }));
+        self.mdbc = Some(Box::new(Mdbc { ghost }));
     }
 
     /// The mDBC state (None without mDBC).
@@ -197,7 +183,7 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
         let (k, grid, cells) = (&self.kernel, &self.grid, &self.fluid_cells);
         let (pos, rhop, idp) = (&self.p.pos, &self.p.rhop, &self.p.idp);
         let ghost = &m.ghost;
-        let new: Vec<Option<(f32, Extrapolation)>> = (0..npb)
+        let new: Vec<Option<f32>> = (0..npb)
             .into_par_iter()
             .with_min_len(64)
             .map(|b| {
@@ -207,37 +193,63 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
                 }
                 let pb = pos[b];
                 let g = per.wrap([0, 1, 2].map(|a| pb[a] + n[a] as f64), lo, hi);
-                let mut sums = GhostSums::default();
-                for_neighbour_rows(grid, cells, grid.coords(g), |rg, sh| {
-                    for j in rg {
-                        let q = pos[j];
-                        let dx = [0, 1, 2].map(|a| g[a] - (q[a] + sh[a]));
-                        let r2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
-                        if r2 > four_h2 {
-                            continue;
-                        }
-                        let r = r2.sqrt() as f32;
-                        let vol = mass / rhop[j] as f64;
-                        sums.add(two_d, k.w(r) as f64, k.fac(r) as f64, dx, mass, vol);
-                    }
-                });
+                let walk = FluidAround {
+                    k,
+                    grid,
+                    cells,
+                    pos,
+                    rhop,
+                    four_h2,
+                    mass,
+                };
+                let sums = if two_d {
+                    walk.sums::<true>(g)
+                } else {
+                    walk.sums::<false>(g)
+                };
                 let d = n.map(|x| -(x as f64));
-                let (rho, how) = sums.density(two_d, d, rho0);
-                Some((rho as f32, how))
+                Some(sums.density(two_d, d, rho0).0 as f32)
             })
             .collect();
-        let mut counts = MdbcCounts::default();
         for (b, v) in new.into_iter().enumerate() {
-            if let Some((rho, how)) = v {
+            if let Some(rho) = v {
                 self.p.rhop[b] = rho;
-                match how {
-                    Extrapolation::Linear => counts.linear += 1,
-                    Extrapolation::Shepard => counts.shepard += 1,
-                    Extrapolation::Empty => counts.empty += 1,
-                }
             }
         }
-        m.last = counts;
+    }
+}
+
+/// What the walk over the fluid around a ghost node reads.
+struct FluidAround<'a, K> {
+    k: &'a K,
+    grid: &'a CellGrid,
+    cells: &'a CellRanges,
+    pos: &'a [[f64; 3]],
+    rhop: &'a [f32],
+    four_h2: f64,
+    /// The fluid particles' mass.
+    mass: f64,
+}
+
+impl<K: Kernel> FluidAround<'_, K> {
+    /// The sums of the fluid particles within 2h of `g`.
+    fn sums<const TWO_D: bool>(&self, g: [f64; 3]) -> GhostSums {
+        let mut sums = GhostSums::default();
+        for_neighbour_rows(self.grid, self.cells, self.grid.coords(g), |rg, sh| {
+            for j in rg {
+                let q = self.pos[j];
+                let dx = [0, 1, 2].map(|a| g[a] - (q[a] + sh[a]));
+                let r2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
+                if r2 > self.four_h2 {
+                    continue;
+                }
+                let r = r2.sqrt() as f32;
+                let vol = self.mass / self.rhop[j] as f64;
+                let (w, fac) = (self.k.w(r) as f64, self.k.fac(r) as f64);
+                sums.add::<TWO_D>(w, fac, dx, self.mass, vol);
+            }
+        });
+        sums
     }
 }
 
@@ -279,7 +291,12 @@ mod tests {
                     }
                     let r = r as f32;
                     let vol = mass / rho(q);
-                    s.add(two_d, k.w(r) as f64, k.fac(r) as f64, dx, mass, vol);
+                    let (w, fac) = (k.w(r) as f64, k.fac(r) as f64);
+                    if two_d {
+                        s.add::<true>(w, fac, dx, mass, vol);
+                    } else {
+                        s.add::<false>(w, fac, dx, mass, vol);
+                    }
                 }
             }
         }
@@ -322,7 +339,7 @@ mod tests {
         for i in -2..=2 {
             let dx = [0.01 * i as f64, 0.0, 0.0];
             let r = (dx[0].abs()) as f32;
-            s.add(true, k.w(r) as f64, k.fac(r) as f64, dx, 0.4, 0.4 / 1010.0);
+            s.add::<true>(k.w(r) as f64, k.fac(r) as f64, dx, 0.4, 0.4 / 1010.0);
         }
         let (r, how) = s.density(true, [0.0, 0.0, -0.02], 1000.0);
         assert_eq!(how, Extrapolation::Shepard);
