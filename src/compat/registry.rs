@@ -274,6 +274,19 @@ pub const STILL_WATER_VR: &str = include_str!("../../xml_cases/StillWaterVR2D_De
 /// wave case.
 pub const PISTON_TANK_VR: &str = include_str!("../../compat/cases/PistonTankVR2D_Def.xml");
 
+// The still basin, with DBC or mDBC walls. Settling: the column's slowest acoustic mode has
+// period 4H/c0 = 0.5 s (c0 = 10 sqrt(g H) = 121 m/s); 2 s = 4 periods of start-up, then the
+// mean over 2-6 s (8 periods) averages the remaining oscillation (±15% at dp 0.5).
+const STILL_WATER_DPS_QUICK: &[f64] = &[1.0, 0.75, 0.5];
+const STILL_WATER_DPS_FULL: &[f64] = &[1.0, 0.75, 0.6, 0.5];
+const STILL_WATER_TMAX: f64 = 6.0;
+const STILL_WATER_MEASURE: Measure = Measure::Hydrostatic {
+    depth: 15.0,
+    sections: &[7.5, 15.0, 22.5],
+    heights: &[2.0, 5.0, 8.0, 11.0, 14.0],
+    t_settle: 2.0,
+};
+
 // Resolutions and thresholds of the wave cases (sized by the run times measured in
 // compat/README.md "Run time of the tiers").
 const PISTON2D_DPS_QUICK: &[f64] = &[0.1, 0.085, 0.07];
@@ -300,19 +313,11 @@ pub fn accuracy_cases() -> Vec<AccuracyCase> {
             name: "hydrostatic",
             what: "still basin 30 m x 15 m (xml_cases/StillWater2D_Def.xml): pressure at x = 7.5, 15, 22.5 m",
             source: Source::Bundled("StillWater2D", STILL_WATER),
-            dps_quick: &[1.0, 0.75, 0.5],
-            dps_full: &[1.0, 0.75, 0.6, 0.5],
-            // Settling: the column's slowest acoustic mode has period 4H/c0 = 0.5 s
-            // (c0 = 10 sqrt(g H) = 121 m/s); 2 s = 4 periods of start-up, then the mean over
-            // 2-6 s (8 periods) averages the remaining oscillation (±15% at dp 0.5).
-            tmax: 6.0,
+            dps_quick: STILL_WATER_DPS_QUICK,
+            dps_full: STILL_WATER_DPS_FULL,
+            tmax: STILL_WATER_TMAX,
             tout: 0.05,
-            measure: Measure::Hydrostatic {
-                depth: 15.0,
-                sections: &[7.5, 15.0, 22.5],
-                heights: &[2.0, 5.0, 8.0, 11.0, 14.0],
-                t_settle: 2.0,
-            },
+            measure: STILL_WATER_MEASURE,
             error_name: "max |p - rho0 g (H-z)| / (rho0 g H)",
             threshold: 0.04,
             threshold_reason: "observed 2.7% at dp 0.5 (DBC wall over-pressure, finite averaging window); a wrong EOS, gravity or pressure gradient is off by far more",
@@ -325,17 +330,12 @@ pub fn accuracy_cases() -> Vec<AccuracyCase> {
             name: "hydrostatic_mdbc",
             what: "the still basin with mDBC walls (xml_cases/StillWater2D_mDBC_Def.xml, Boundary=2): pressure at x = 7.5, 15, 22.5 m",
             source: Source::Bundled("StillWater2D_mDBC", STILL_WATER_MDBC),
-            dps_quick: &[1.0, 0.75, 0.5],
-            dps_full: &[1.0, 0.75, 0.6, 0.5],
+            dps_quick: STILL_WATER_DPS_QUICK,
+            dps_full: STILL_WATER_DPS_FULL,
             // As the DBC basin (the same column, the same acoustic period).
-            tmax: 6.0,
+            tmax: STILL_WATER_TMAX,
             tout: 0.05,
-            measure: Measure::Hydrostatic {
-                depth: 15.0,
-                sections: &[7.5, 15.0, 22.5],
-                heights: &[2.0, 5.0, 8.0, 11.0, 14.0],
-                t_settle: 2.0,
-            },
+            measure: STILL_WATER_MEASURE,
             error_name: "max |p - rho0 g (H-z)| / (rho0 g H)",
             threshold: 0.04,
             threshold_reason: "the DBC basin's bound; measured 2.2% at dp 0.5 (tests/sph_mdbc.rs; DBC 2.8%), the probes high by 0.1% under the surface to 2.2% at z = 2 m (docs/mdbc.md 3)",
