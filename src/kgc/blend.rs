@@ -80,11 +80,15 @@ pub fn second_order_factor(a2: [f64; 3], d2: [f64; 3], axes: [bool; 3], h: f64) 
 /// a particle with moments `m`: the first-order correction, with order 2 mixed in by
 /// [`second_order_factor`] where the support is full, then blended with the uncorrected
 /// gradient by the free-surface factor φ of the first-order indicators ([`factor`]).
+///
+/// The focal weights are not computed (the solvers use the difference form), and order 2
+/// starts from the first-order coefficients instead of solving them again: each is once per
+/// particle and evaluation, a quarter of KGC 2's overhead in 2D before (docs/kgc.md §10).
 pub fn solver_coeffs(m: &Moments, order: Order, axes: [bool; 3], h: f64) -> Coeffs32 {
-    let c1 = Coeffs::new(m, Order::First, axes, h);
+    let c1 = Coeffs::first_order(m, axes, h);
     let phi = factor(m.gamma, c1.divisors(), axes);
     let co = if order == Order::Second {
-        let c2 = Coeffs::new(m, order, axes, h);
+        let c2 = c1.raised(m, axes, h);
         let full = (0..3).all(|k| !axes[k] || c2.second[k]);
         let t = if full {
             second_order_factor(c2.a, c2.divisors(), axes, h)

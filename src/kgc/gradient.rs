@@ -26,33 +26,54 @@ impl Coeffs {
     /// The coefficients of a particle with moments `m`; `axes` the differentiated axes
     /// ([true, false, true] in 2D), `h` the smoothing length.
     pub fn new(m: &Moments, order: Order, axes: [bool; 3], h: f64) -> Coeffs {
-        let mut a = mollifier::alpha(m, Order::First, axes, h);
-        let mut n = normalise::normaliser(m, a, axes);
-        let mut second = [false; 3];
-        if order == Order::Second {
-            // Second order where its normalisation is well conditioned, first order elsewhere
-            // (src/kgc/normalise.rs, D2_MIN).
-            let a2 = mollifier::alpha(m, Order::Second, axes, h);
-            for k in 0..3 {
-                let d = normalise::divisor(m, a2, k);
-                if axes[k] && d.abs() >= normalise::D2_MIN {
-                    a[k] = a2[k];
-                    n[k] = 1.0 / d;
-                    second[k] = true;
-                }
-            }
-        }
-        let mut focal = [0.0; 3];
-        for k in 0..3 {
-            // Σ_{j≠i} V_j Ŵ'_ij = β + a (γ − V_i W(0)).
-            focal[k] = -n[k] * (m.beta[k] + a[k] * (m.gamma - m.gamma_self));
-        }
+        let c = Coeffs::first_order(m, axes, h);
+        let c = if order == Order::Second {
+            c.raised(m, axes, h)
+        } else {
+            c
+        };
+        c.with_focal(m)
+    }
+
+    /// The first-order coefficients, without the focal weight (`focal` is 0: the solvers use
+    /// the difference form and do not need it; [`Coeffs::new`] adds it).
+    #[inline]
+    pub fn first_order(m: &Moments, axes: [bool; 3], h: f64) -> Coeffs {
+        let a = mollifier::alpha(m, Order::First, axes, h);
+        let n = normalise::normaliser(m, a, axes);
         Coeffs {
             a,
             n,
-            focal,
-            second,
+            focal: [0.0; 3],
+            second: [false; 3],
         }
+    }
+
+    /// `self` (first order, from [`Coeffs::first_order`]) raised to second order where its
+    /// normalisation is well conditioned, first order elsewhere (src/kgc/normalise.rs,
+    /// D2_MIN); without the focal weight.
+    #[inline]
+    pub fn raised(&self, m: &Moments, axes: [bool; 3], h: f64) -> Coeffs {
+        let mut c = *self;
+        let a2 = mollifier::alpha(m, Order::Second, axes, h);
+        for k in 0..3 {
+            let d = normalise::divisor(m, a2, k);
+            if axes[k] && d.abs() >= normalise::D2_MIN {
+                c.a[k] = a2[k];
+                c.n[k] = 1.0 / d;
+                c.second[k] = true;
+            }
+        }
+        c
+    }
+
+    /// `self` with the focal weight V_i W̃'ᵅ_ii of its a and n.
+    fn with_focal(mut self, m: &Moments) -> Coeffs {
+        for k in 0..3 {
+            // Σ_{j≠i} V_j Ŵ'_ij = β + a (γ − V_i W(0)).
+            self.focal[k] = -self.n[k] * (m.beta[k] + self.a[k] * (m.gamma - m.gamma_self));
+        }
+        self
     }
 
     /// The normalisation divisors Dᵅ = 1/nᵅ actually used (0 on axes not differentiated).

@@ -34,17 +34,17 @@ pub(super) fn coefficients<K: Kernel, V: Viscosity, D: Ddt, C: Correction, const
     out: &mut Vec<Coeffs32>,
 ) {
     kgc_pass::for_each_fluid(cx, out, |w, i| {
-        let (sf, sb) = if cx.inp.two_d {
+        let s = if cx.inp.two_d {
             moment_sums::<K, V, D, C, AVX2, true>(cx, w, i)
         } else {
             moment_sums::<K, V, D, C, AVX2, false>(cx, w, i)
         };
-        kgc_pass::finish::<C>(cx.inp, cx.nb, i, &sf, &sb, cx.w0)
+        kgc_pass::finish::<C>(cx.inp, cx.nb, i, &s, cx.w0)
     });
 }
 
 /// The moment sums of fluid particle `i` (its cell set in `w`) over its fluid and its
-/// boundary neighbours.
+/// boundary neighbours, with their masses.
 #[inline(always)]
 fn moment_sums<
     K: Kernel,
@@ -57,7 +57,7 @@ fn moment_sums<
     cx: &Ctx<K, V, D>,
     w: &mut Worker,
     i: usize,
-) -> (Sums, Sums) {
+) -> Sums {
     let inp = cx.inp;
     let Worker {
         fluid,
@@ -67,14 +67,16 @@ fn moment_sums<
         ..
     } = w;
     let (pi, pfi) = (inp.pos[i], [cx.pf.x[i], cx.pf.y[i], cx.pf.z[i]]);
-    // The focal data are not read by the moments (only the lane geometry and ρ_j are).
-    let fi = FocalI::new::<K, V, D, false>(cx, i);
+    // The moments read the lane geometry, ρ_j and the neighbours' mass (`mass_j`) only.
     let mut a = Acc::zero();
+    let mut s = SumLanes::default();
+    let fi = FocalI::new::<K, V, D, false>(cx, i);
     let ch = lanes.gather(cx.pf, inp.pos, cx.nb, pi, pfi, fluid, cx.thr, buf);
-    let sf = run_on::<Moments<C, TWO_D>, K, V, D, AVX2>(cx, &fi, ch, &[], &mut a);
+    run_on::<Moments<C, TWO_D>, K, V, D, AVX2>(cx, &fi, ch, &[], &mut a, &mut s);
+    let fi = FocalI::new::<K, V, D, true>(cx, i);
     let ch = lanes.gather(cx.pf, inp.pos, cx.nb, pi, pfi, bound, cx.thr, buf);
-    let sb = run_on::<Moments<C, TWO_D>, K, V, D, AVX2>(cx, &fi, ch, &[], &mut a);
-    (sf, sb)
+    run_on::<Moments<C, TWO_D>, K, V, D, AVX2>(cx, &fi, ch, &[], &mut a, &mut s);
+    s.reduce::<C, TWO_D>()
 }
 
 /// All sums of fluid particle `i` (its cell set in `w`) with the corrected gradient, added to
@@ -93,17 +95,17 @@ pub(super) fn corrected_particle<
     i: usize,
     a: &mut Acc,
 ) -> Coeffs32 {
-    let (f, b) = if cx.inp.two_d {
+    let s = if cx.inp.two_d {
         kinds::<K, V, D, SERIES, C, AVX2, true>(cx, w, i, a)
     } else {
         kinds::<K, V, D, SERIES, C, AVX2, false>(cx, w, i, a)
     };
-    let inp = cx.inp;
-    kgc_pass::finish::<C>(inp, cx.nb, i, &f, &b, cx.w0)
+    kgc_pass::finish::<C>(cx.inp, cx.nb, i, &s, cx.w0)
 }
 
 /// The lane sums of particle `i` over its fluid and its boundary neighbours (each gathered
-/// into the worker's lanes and summed before the next gather).
+/// into the worker's lanes and summed before the next gather); returns the moment sums of
+/// both, with their masses.
 #[inline(always)]
 fn kinds<
     K: Kernel,
@@ -118,7 +120,7 @@ fn kinds<
     w: &mut Worker,
     i: usize,
     a: &mut Acc,
-) -> (Sums, Sums) {
+) -> Sums {
     let inp = cx.inp;
     let Worker {
         fluid,
@@ -128,21 +130,23 @@ fn kinds<
         ..
     } = w;
     let (pi, pfi) = (inp.pos[i], [cx.pf.x[i], cx.pf.y[i], cx.pf.z[i]]);
+    let mut s = SumLanes::default();
     let mut fi = FocalI::new::<K, V, D, false>(cx, i);
     fi.kgc = cx.kgc[i];
     let (ch, kc) = lanes
         .gather_with_coeffs::<TWO_D>(cx.pf, inp.pos, cx.nb, cx.kgc, pi, pfi, fluid, cx.thr, buf);
-    let f = run_on::<Corrected<C, false, SERIES, TWO_D>, K, V, D, AVX2>(cx, &fi, ch, kc, a);
+    run_on::<Corrected<C, false, SERIES, TWO_D>, K, V, D, AVX2>(cx, &fi, ch, kc, a, &mut s);
     let mut fi = FocalI::new::<K, V, D, true>(cx, i);
     fi.kgc = cx.kgc[i];
     let ch = lanes.gather(cx.pf, inp.pos, cx.nb, pi, pfi, bound, cx.thr, buf);
-    let b = run_on::<Corrected<C, true, SERIES, TWO_D>, K, V, D, AVX2>(cx, &fi, ch, &[], a);
-    (f, b)
+    run_on::<Corrected<C, true, SERIES, TWO_D>, K, V, D, AVX2>(cx, &fi, ch, &[], a, &mut s);
+    s.reduce::<C, TWO_D>()
 }
 
-/// The moment sums of [`Sums`], one value per lane.
-#[derive(Default)]
-struct SumLanes {
+/// The moment sums of [`Sums`], one value per lane (over both kinds of neighbour, each pair
+/// with its neighbour's mass).
+#[derive(Default, Clone, Copy)]
+pub(super) struct SumLanes {
     gamma: [f32; L],
     g1: [[f32; L]; 3],
     zeta: [[f32; L]; 3],
@@ -152,7 +156,7 @@ struct SumLanes {
 }
 
 impl SumLanes {
-    /// [`Sums`]' `add` on lane t: `vw` = W_ij/ρ_j, `vg` = ∇_i W_ij/ρ_j, `dx` = x_i − x_j.
+    /// [`Sums`]' `add` on lane t: `vw` = V_j W_ij, `vg` = V_j ∇_i W_ij, `dx` = x_i − x_j.
     #[inline(always)]
     fn add<C: Correction, const TWO_D: bool>(
         &mut self,
@@ -178,50 +182,66 @@ impl SumLanes {
         }
     }
 
-    /// The sums over the lanes (in the fixed tree of [`hsum`]).
+    /// The sums over the lanes (in the fixed tree of [`hsum`]), of the sums that `add` writes
+    /// only: without y in 2D and without ζ, ψ at order 1 (those stay 0, as they would sum
+    /// to). The lanes hold both kinds of neighbour, each pair with its neighbour's mass, so
+    /// there is one horizontal sum per moment: sixteen per kind of neighbour and their mix
+    /// in f64 after were a quarter of the 2D overhead of KGC 1 (docs/kgc.md §10).
     #[inline(always)]
-    fn reduce(&self) -> Sums {
-        let h3 = |v: &[[f32; L]; 3]| [hsum(v[0]), hsum(v[1]), hsum(v[2])];
+    fn reduce<C: Correction, const TWO_D: bool>(&self) -> Sums {
+        let y = |v: &[f32; L]| if TWO_D { 0.0 } else { hsum(*v) };
+        let h3 = |v: &[[f32; L]; 3]| [hsum(v[0]), y(&v[1]), hsum(v[2])];
+        let second = |v| if C::SECOND { h3(v) } else { [0.0; 3] };
         Sums {
             gamma: hsum(self.gamma),
             g1: h3(&self.g1),
-            zeta: h3(&self.zeta),
+            zeta: second(&self.zeta),
             beta: h3(&self.beta),
             d1: h3(&self.d1),
-            psi: h3(&self.psi),
+            psi: second(&self.psi),
         }
     }
 }
 
-/// The moment sums over `chunks` (one kind of neighbour), as `kgc_pass`'s `sums`.
+/// The moment sums over `chunks` (one kind of neighbour, of mass `mass_j`), added to `out`,
+/// as `kgc_pass`'s `sums`.
 struct Moments<C, const TWO_D: bool>(PhantomData<C>);
 
 impl<K: Kernel, V: Viscosity, D: Ddt, C: Correction, const TWO_D: bool> LaneBody<K, V, D>
     for Moments<C, TWO_D>
 {
-    type Out = Sums;
+    type Out = SumLanes;
 
     #[inline(always)]
-    fn run(cx: &Ctx<K, V, D>, _: &FocalI, chunks: &[Chunk], _: &[KChunk], _: &mut Acc) -> Sums {
+    fn run(
+        cx: &Ctx<K, V, D>,
+        fi: &FocalI,
+        chunks: &[Chunk],
+        _: &[KChunk],
+        _: &mut Acc,
+        out: &mut SumLanes,
+    ) {
         let (fourh2, eta2) = (cx.fourh2, cx.inp.c.eta2);
-        let mut s = SumLanes::default();
+        let mass_j = fi.mass_j;
+        // The sums in a local copy (kept in registers), written back once.
+        let mut s = *out;
         for ch in chunks {
             for t in 0..L {
                 let g = lane_geo::<K, true>(&cx.k, ch, t, fourh2, eta2);
-                // W/ρ_j and ∇_i W/ρ_j = fac·dx/ρ_j.
-                let inv_rho = ch.inv_rho[t];
-                let vf = g.fac * inv_rho;
+                // V_j W and V_j ∇_i W = V_j fac·dx, V_j = m_j/ρ_j.
+                let v = mass_j * ch.inv_rho[t];
+                let vf = g.fac * v;
                 let vg = [vf * g.dx[0], vf * g.dx[1], vf * g.dx[2]];
-                s.add::<C, TWO_D>(t, g.w * inv_rho, vg, g.dx);
+                s.add::<C, TWO_D>(t, g.w * v, vg, g.dx);
             }
         }
-        s.reduce()
+        *out = s;
     }
 }
 
 /// The loop of fluid particle `fi` over `chunks` (fluid neighbours with their coefficients
-/// `kc`, or boundary neighbours with `BOUND`): returns the [`Part`] and adds the uncorrected
-/// terms to `a`.
+/// `kc`, or boundary neighbours with `BOUND`): adds its moment sums to `out` and the
+/// uncorrected terms to `a`.
 struct Corrected<C, const BOUND: bool, const SERIES: bool, const TWO_D: bool>(PhantomData<C>);
 
 impl<
@@ -234,14 +254,22 @@ impl<
     const TWO_D: bool,
 > LaneBody<K, V, D> for Corrected<C, BOUND, SERIES, TWO_D>
 {
-    type Out = Sums;
+    type Out = SumLanes;
 
     #[inline(always)]
-    fn run(cx: &Ctx<K, V, D>, fi: &FocalI, chunks: &[Chunk], kc: &[KChunk], a: &mut Acc) -> Sums {
+    fn run(
+        cx: &Ctx<K, V, D>,
+        fi: &FocalI,
+        chunks: &[Chunk],
+        kc: &[KChunk],
+        a: &mut Acc,
+        out: &mut SumLanes,
+    ) {
         let c = &cx.inp.c;
         let (fourh2, eta2) = (cx.fourh2, c.eta2);
         let (di, mass_j, visco) = (&fi.di, fi.mass_j, fi.visco);
-        let mut s = SumLanes::default();
+        // The moment sums in a local copy (kept in registers), written back once.
+        let mut s = *out;
         let mut acc = [[0.0f32; L]; 3];
         let mut ar = [0.0f32; L];
         let mut vd = [0.0f32; L];
@@ -254,11 +282,11 @@ impl<
             for t in 0..L {
                 let g = lane_geo::<K, true>(&cx.k, ch, t, fourh2, eta2);
                 let p = lane_pair(&g, di, ch, t, mass_j);
-                // The moments (as `kgc_pass::sums`): W/ρ_j and ∇_i W/ρ_j = fac·dx/ρ_j.
-                let inv_rho = ch.inv_rho[t];
-                let vf = g.fac * inv_rho;
+                // The moments (as `kgc_pass::sums`): V_j W and V_j ∇_i W = V_j fac·dx.
+                let v = mass_j * ch.inv_rho[t];
+                let vf = g.fac * v;
                 let vg = [vf * g.dx[0], vf * g.dx[1], vf * g.dx[2]];
-                s.add::<C, TWO_D>(t, g.w * inv_rho, vg, g.dx);
+                s.add::<C, TWO_D>(t, g.w * v, vg, g.dx);
                 // The corrected terms, as the scalar path's `pairs`. In 2D the neighbour's
                 // y coefficients are not gathered and read as 0: they multiply ∇ʸW = 0 and
                 // W (with ãʸ = 0), so the term is unchanged.
@@ -276,8 +304,11 @@ impl<
                     p.fr,
                     g.w,
                 );
-                for k in 0..3 {
-                    acc[k][t] += -mass_j * prs[k];
+                for k in [0, 1, 2] {
+                    // 2D: y is 0 (∇ʸW = 0, ãʸ = 0), so its lanes are not summed.
+                    if !(TWO_D && k == 1) {
+                        acc[k][t] += -mass_j * prs[k];
+                    }
                 }
                 ar[t] += p.continuity(gi);
             }
@@ -290,12 +321,14 @@ impl<
                 // Viscosity, and the cubic kernel's tensile term −m_j f⁴ (R_i + R_j) ∇_i W_ij.
                 let va = cx.visc.ace(c, visco, &p);
                 let tm = -mass_j * g.tens * (di.tensile + ch.tensile[t]);
-                for k in 0..3 {
-                    acc[k][t] += if K::TENSILE {
-                        va[k] + tm * p.fr[k]
-                    } else {
-                        va[k]
-                    };
+                for k in [0, 1, 2] {
+                    if !(TWO_D && k == 1) {
+                        acc[k][t] += if K::TENSILE {
+                            va[k] + tm * p.fr[k]
+                        } else {
+                            va[k]
+                        };
+                    }
                 }
                 vd[t] = vd[t].max(super::physics::keep_if(g.ok, p.visc_dt()));
                 if BOUND {
@@ -309,8 +342,10 @@ impl<
                 }
             }
         }
-        for (sum, lanes) in a.acc.iter_mut().zip(acc) {
-            *sum += hsum(lanes);
+        for (k, (sum, lanes)) in a.acc.iter_mut().zip(acc).enumerate() {
+            if !(TWO_D && k == 1) {
+                *sum += hsum(lanes);
+            }
         }
         a.ar += hsum(ar);
         a.vd = a.vd.max(hmax(vd));
@@ -319,6 +354,6 @@ impl<
         } else if D::ENABLED {
             a.ddt_sum += hsum(ddt);
         }
-        s.reduce()
+        *out = s;
     }
 }

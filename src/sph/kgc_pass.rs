@@ -93,12 +93,16 @@ fn particle_coeffs<K, V, D, C: Correction>(
     pf: &[Geo],
     pb: &[Geo],
 ) -> Coeffs32 {
-    let (sf, sb) = if cx.inp.two_d {
-        (sums::<C, true>(cx.nb, pf), sums::<C, true>(cx.nb, pb))
+    let inp = cx.inp;
+    let mut s = Sums::default();
+    if inp.two_d {
+        sums::<C, true>(&mut s, cx.nb, pf, inp.massfluid);
+        sums::<C, true>(&mut s, cx.nb, pb, inp.massbound);
     } else {
-        (sums::<C, false>(cx.nb, pf), sums::<C, false>(cx.nb, pb))
-    };
-    finish::<C>(cx.inp, cx.nb, i, &sf, &sb, cx.w0)
+        sums::<C, false>(&mut s, cx.nb, pf, inp.massfluid);
+        sums::<C, false>(&mut s, cx.nb, pb, inp.massbound);
+    }
+    finish::<C>(inp, cx.nb, i, &s, cx.w0)
 }
 
 /// The pairs of fluid particle `i` (its cell set in `w`) with its fluid and its boundary
@@ -159,18 +163,17 @@ fn gather<K: Kernel, V, D>(
     end
 }
 
-/// The moment sums over the pairs `geo` (one kind of neighbour); `TWO_D` skips y.
+/// Adds to `s` the moment sums over the pairs `geo` (one kind of neighbour, of mass `mass`);
+/// `TWO_D` skips y.
 #[inline(always)]
-fn sums<C: Correction, const TWO_D: bool>(nb: &[NbData], geo: &[Geo]) -> Sums {
-    let mut s = Sums::default();
+fn sums<C: Correction, const TWO_D: bool>(s: &mut Sums, nb: &[NbData], geo: &[Geo], mass: f32) {
     for g in geo {
-        // W/ρ_j and ∇_i W/ρ_j = fac·dx/ρ_j.
-        let inv_rho = nb[g.j as usize].inv_rho;
-        let vf = g.fac * inv_rho;
+        // V_j W and V_j ∇_i W = V_j fac·dx, V_j = m_j/ρ_j.
+        let v = mass * nb[g.j as usize].inv_rho;
+        let vf = g.fac * v;
         let vg = [vf * g.dx[0], vf * g.dx[1], vf * g.dx[2]];
-        s.add::<C, TWO_D>(g.w * inv_rho, vg, g.dx);
+        s.add::<C, TWO_D>(g.w * v, vg, g.dx);
     }
-    s
 }
 
 /// The pair terms of fluid particle `i` over `geo` (fluid or boundary neighbours, `BOUND`)
@@ -219,34 +222,28 @@ fn pairs<
     *acc_out = acc;
 }
 
-/// The coefficients of fluid particle `i` from its fluid sums `sf` and boundary sums `sb`
-/// (`w0` = W(0)): moments, corrected-gradient coefficients (with order 2, mixed with the
-/// first-order ones by the order-2 limiter, docs/kgc.md §8.2), free-surface blend.
+/// The coefficients of fluid particle `i` from its moment sums `s` (over both kinds of
+/// neighbour; `w0` = W(0)): moments, corrected-gradient coefficients
+/// (with order 2, mixed with the first-order ones by the order-2 limiter, docs/kgc.md §8.2),
+/// free-surface blend.
 #[inline]
 pub(super) fn finish<C: Correction>(
     inp: &Input,
     nb: &[NbData],
     i: usize,
-    sf: &Sums,
-    sb: &Sums,
+    s: &Sums,
     w0: f64,
 ) -> Coeffs32 {
     let Some(order) = C::ORDER else {
         return Coeffs32::default();
     };
     let axes = [true, !inp.two_d, true];
-    let m = sf.moments(
-        inp.massfluid,
-        sb,
-        inp.massbound,
-        (inp.massfluid * nb[i].inv_rho) as f64,
-        w0,
-    );
+    let m = s.moments::<C>(axes, (inp.massfluid * nb[i].inv_rho) as f64, w0);
     blend::solver_coeffs(&m, order, axes, inp.c.h as f64)
 }
 
-/// The moment sums of src/kgc/moments.rs in single precision, without the neighbour mass
-/// (applied once per kind of neighbour): Σ W/ρ_j, Σ W r/ρ_j, … over one kind.
+/// The moment sums of src/kgc/moments.rs in single precision over the neighbours j ≠ i (both
+/// kinds): Σ V_j W_ij, Σ V_j W_ij r_ji, … with V_j = m_j/ρ_j.
 #[derive(Debug, Default, Clone, Copy)]
 pub(super) struct Sums {
     pub(super) gamma: f32,
@@ -258,7 +255,7 @@ pub(super) struct Sums {
 }
 
 impl Sums {
-    /// Adds neighbour j: `vw` = W_ij/ρ_j, `vg` = ∇_i W_ij/ρ_j, `dx` = x_i − x_j (so
+    /// Adds neighbour j: `vw` = V_j W_ij, `vg` = V_j ∇_i W_ij, `dx` = x_i − x_j (so
     /// r_ji = −dx); `TWO_D` skips y.
     #[inline(always)]
     fn add<C: Correction, const TWO_D: bool>(&mut self, vw: f32, vg: [f32; 3], dx: [f32; 3]) {
@@ -279,19 +276,29 @@ impl Sums {
         }
     }
 
-    /// The moments of the fluid sums `self` (mass `mf`) and boundary sums `b` (mass `mb`),
-    /// with the focal point (volume `v_i`, kernel `w0`).
-    fn moments(&self, mf: f32, b: &Sums, mb: f32, v_i: f64, w0: f64) -> Moments {
-        let (mf, mb) = (mf as f64, mb as f64);
-        let mix = |f: f32, b: f32| mf * f as f64 + mb * b as f64;
-        let mix3 = |f: [f32; 3], b: [f32; 3]| [0, 1, 2].map(|k| mix(f[k], b[k]));
+    /// The moments of the sums `self` with the focal point (volume
+    /// `v_i`, kernel `w0`): those of the differentiated `axes` and, with order 2, ζ and ψ; the
+    /// others stay 0 (they are sums of zeros, and no coefficient reads them).
+    #[inline(always)]
+    fn moments<C: Correction>(&self, axes: [bool; 3], v_i: f64, w0: f64) -> Moments {
+        let conv = |v: [f32; 3]| {
+            let mut out = [0.0; 3];
+            for k in 0..3 {
+                if axes[k] {
+                    out[k] = v[k] as f64;
+                }
+            }
+            out
+        };
         let mut m = Moments::focal(v_i, w0);
-        m.gamma += mix(self.gamma, b.gamma);
-        m.g1 = mix3(self.g1, b.g1);
-        m.zeta = mix3(self.zeta, b.zeta);
-        m.beta = mix3(self.beta, b.beta);
-        m.d1 = mix3(self.d1, b.d1);
-        m.psi = mix3(self.psi, b.psi);
+        m.gamma += self.gamma as f64;
+        m.g1 = conv(self.g1);
+        m.beta = conv(self.beta);
+        m.d1 = conv(self.d1);
+        if C::SECOND {
+            m.zeta = conv(self.zeta);
+            m.psi = conv(self.psi);
+        }
         m
     }
 }

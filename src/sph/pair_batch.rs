@@ -420,9 +420,10 @@ fn bound_lanes<K: Kernel>(
 }
 
 /// A lane loop over the chunks of one fluid particle (`fi`) and one kind of neighbour, adding
-/// to the particle's sums `a` and returning `Out`: the uncorrected [`Fluid`] here, the
-/// corrected one in src/sph/kgc_batch.rs. [`run_on`] compiles it in the form the pass chose;
-/// `run` is `#[inline(always)]` so that it is compiled inside each form.
+/// to the particle's sums `a` and to its further sums `out` (carried over both kinds of
+/// neighbour): the uncorrected [`Fluid`] here, the corrected one in src/sph/kgc_batch.rs.
+/// [`run_on`] compiles it in the form the pass chose; `run` is `#[inline(always)]` so that it
+/// is compiled inside each form.
 pub(super) trait LaneBody<K, V, D> {
     type Out;
     fn run(
@@ -431,7 +432,8 @@ pub(super) trait LaneBody<K, V, D> {
         chunks: &[Chunk],
         kc: &[KChunk],
         a: &mut Acc,
-    ) -> Self::Out;
+        out: &mut Self::Out,
+    );
 }
 
 /// Runs `B` in the form `AVX2` (the `avx2,fma` build, set only where the CPU has them) or the
@@ -446,13 +448,14 @@ pub(super) fn run_on<B: LaneBody<K, V, D>, K, V, D, const AVX2: bool>(
     chunks: &[Chunk],
     kc: &[KChunk],
     a: &mut Acc,
-) -> B::Out {
+    out: &mut B::Out,
+) {
     #[cfg(target_arch = "x86_64")]
     if AVX2 {
         // SAFETY: AVX2 is set only where `compute_on` detected avx2 and fma on this CPU.
-        return unsafe { run_avx2::<B, K, V, D>(cx, fi, chunks, kc, a) };
+        return unsafe { run_avx2::<B, K, V, D>(cx, fi, chunks, kc, a, out) };
     }
-    run_base::<B, K, V, D>(cx, fi, chunks, kc, a)
+    run_base::<B, K, V, D>(cx, fi, chunks, kc, a, out)
 }
 
 #[inline(never)]
@@ -462,8 +465,9 @@ fn run_base<B: LaneBody<K, V, D>, K, V, D>(
     chunks: &[Chunk],
     kc: &[KChunk],
     a: &mut Acc,
-) -> B::Out {
-    B::run(cx, fi, chunks, kc, a)
+    out: &mut B::Out,
+) {
+    B::run(cx, fi, chunks, kc, a, out)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -475,8 +479,9 @@ fn run_avx2<B: LaneBody<K, V, D>, K, V, D>(
     chunks: &[Chunk],
     kc: &[KChunk],
     a: &mut Acc,
-) -> B::Out {
-    B::run(cx, fi, chunks, kc, a)
+    out: &mut B::Out,
+) {
+    B::run(cx, fi, chunks, kc, a, out)
 }
 
 /// [`fluid_lanes`] as a [`LaneBody`].
@@ -487,7 +492,14 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const BOUND: bool, const SERIES: bool> Lan
 {
     type Out = ();
     #[inline(always)]
-    fn run(cx: &Ctx<K, V, D>, fi: &FocalI, chunks: &[Chunk], _: &[KChunk], a: &mut Acc) {
+    fn run(
+        cx: &Ctx<K, V, D>,
+        fi: &FocalI,
+        chunks: &[Chunk],
+        _: &[KChunk],
+        a: &mut Acc,
+        _: &mut (),
+    ) {
         fluid_lanes::<K, V, D, BOUND, SERIES>(cx, fi, chunks, a)
     }
 }
@@ -507,7 +519,7 @@ pub(super) fn fluid_lanes_on<
     chunks: &[Chunk],
     a: &mut Acc,
 ) {
-    run_on::<Fluid<BOUND, SERIES>, K, V, D, AVX2>(cx, fi, chunks, &[], a)
+    run_on::<Fluid<BOUND, SERIES>, K, V, D, AVX2>(cx, fi, chunks, &[], a, &mut ())
 }
 
 /// [`bound_lanes`] in the form `AVX2` (see [`fluid_lanes_on`]).
