@@ -570,6 +570,8 @@ fn still_water_3d_with_mdbc_walls_is_hydrostatic() {
     // basin's bound: a wrong 3D system (e.g. the y column or row missing, the wall
     // particles' density not following the fluid) moves the floor pressure by far more.
     assert!(worst < 0.04, "3D pressure error {worst:.4} of rho0 g H");
-    // The fluid stays at dp/2 = 0.05 m from the floor (measured 0.0488 m); 0.4 dp.
+    // The fluid starts dp/2 = 0.05 m above the floor's surface and stays there (measured
+    // 0.0488 m): 0.04 m (0.4 dp) leaves 0.1 dp for the start-up settling, and a wall whose
+    // extrapolated density does not hold the fluid lets it reach the surface (z = 0).
     assert!(zmin > 0.04, "fluid at z = {zmin} near the floor");
 }

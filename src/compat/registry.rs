@@ -250,16 +250,21 @@ fn piston09_target() -> (f64, f64) {
 /// The lid-driven cavity (Re 100 as bundled: Visco 0.01).
 pub const LID_CAVITY: &str = include_str!("../../xml_cases/LidCavity2D_Def.xml");
 
-/// The bundled cavity at Re 400: ν = U L / Re = 0.0025 m²/s (the lid strip is made for
-/// TimeMax 30 s, the longest run of the cavity cases).
-pub fn lid_cavity_mdbc_re400_xml(_dp: f64) -> String {
-    super::xmledit::set_parameter(LID_CAVITY_MDBC, "Visco", "0.0025")
-        .expect("xml_cases/LidCavity2D_mDBC_Def.xml has a Visco parameter (unit-tested)")
+/// A bundled cavity definition at Re 400: ν = U L / Re = 0.0025 m²/s (the lid strip is made
+/// for TimeMax 30 s, the longest run of the cavity cases).
+fn at_re400(def: &str) -> String {
+    super::xmledit::set_parameter(def, "Visco", "0.0025")
+        .expect("the bundled cavity definitions have a Visco parameter (unit-tested)")
 }
 
+/// xml_cases/LidCavity2D_Def.xml at Re 400 ([`at_re400`]).
 pub fn lid_cavity_re400_xml(_dp: f64) -> String {
-    super::xmledit::set_parameter(LID_CAVITY, "Visco", "0.0025")
-        .expect("xml_cases/LidCavity2D_Def.xml has a Visco parameter (unit-tested)")
+    at_re400(LID_CAVITY)
+}
+
+/// xml_cases/LidCavity2D_mDBC_Def.xml at Re 400 ([`at_re400`]).
+pub fn lid_cavity_mdbc_re400_xml(_dp: f64) -> String {
+    at_re400(LID_CAVITY_MDBC)
 }
 
 pub const STILL_WATER: &str = include_str!("../../xml_cases/StillWater2D_Def.xml");
@@ -302,6 +307,15 @@ const PISTON09_THRESHOLD_REASON: &str = "measured 24-25% low at dp 0.1 (H/dp = 1
 const CAVITY400_DPS_FULL: &[f64] = &[0.05, 0.04, 0.033];
 const CAVITY400_TMAX: f64 = 10.0;
 const CAVITY400_THRESHOLD: f64 = 0.27;
+/// The cavity cases' measure at Re 400 over the last second (the talk's study: 2 s).
+const CAVITY400_MEASURE: Measure = Measure::Cavity {
+    re: 400,
+    t_avg: 1.0,
+};
+const CAVITY_ERROR_NAME: &str = "rms |u - u_Ghia| / U over both centrelines";
+/// No resolution map (the VR options would be rejected at once); the correction variants are
+/// what the cavity studies compare (issue 6).
+const CAVITY_OPTIONS: &[&str] = &["baseline", "kgc1", "kgc2"];
 const CAVITY400_THRESHOLD_REASON: &str = "measured over t = 9-10 s (compat --full --only cavity400): baseline 0.217 / 0.232 / 0.219 U rms at dp 0.05 / 0.04 / 0.033, kgc1 0.194 / 0.198 / 0.195, kgc2 0.203 / 0.205 / 0.205, flat in dp; KGC 1 is not settled at t = 10 s (at dp 0.04 it rises to 0.212 by t = 23 s and stays there, the baseline holds 0.225-0.235 from t = 4 to 30 s; docs/kgc.md 11.1); the vortex stays far too weak at these dps because the sliding DBC lid's density ratchets up and pushes the fluid off the lid, so the bound says only that the lid drives the cavity the right way: a fluid at rest scores 0.323 U against the same table points";
 const CAVITY400_MDBC_THRESHOLD_REASON: &str = "the DBC cavity's bound (a fluid at rest scores 0.323 U); with mDBC the lid's density follows the fluid and the vortex develops: at dp 0.04 the baseline is 0.141 U over t = 9-10 s and settles at 0.122-0.127 U by t = 20-30 s (DBC 0.232); KGC 1 and 2 let fluid through these walls (docs/mdbc.md 4)";
 const CAVITY400_TALK_THRESHOLD_REASON: &str = "the bound of the coarse cavity400 case (a fluid at rest scores 0.323 U); not measured at the talk's dps (hours per run), where the error should fall, unless the sliding-lid ratchet of DBC (docs/kgc.md 11.1) dominates there too";
@@ -506,18 +520,13 @@ pub fn accuracy_cases() -> Vec<AccuracyCase> {
             dps_full: CAVITY400_DPS_FULL,
             tmax: CAVITY400_TMAX,
             tout: 0.1,
-            measure: Measure::Cavity {
-                re: 400,
-                t_avg: 1.0,
-            },
-            error_name: "rms |u - u_Ghia| / U over both centrelines",
+            measure: CAVITY400_MEASURE,
+            error_name: CAVITY_ERROR_NAME,
             threshold: CAVITY400_THRESHOLD,
             threshold_reason: CAVITY400_THRESHOLD_REASON,
             needs: "moving boundaries (<motion> mvrect)",
             vr_source: None,
-            // No resolution map (the VR options would be rejected at once); the correction
-            // variants are what the study compares (issue 6).
-            only_options: &["baseline", "kgc1", "kgc2"],
+            only_options: CAVITY_OPTIONS,
             on_request: false,
         },
         AccuracyCase {
@@ -528,16 +537,13 @@ pub fn accuracy_cases() -> Vec<AccuracyCase> {
             dps_full: CAVITY400_DPS_FULL,
             tmax: CAVITY400_TMAX,
             tout: 0.1,
-            measure: Measure::Cavity {
-                re: 400,
-                t_avg: 1.0,
-            },
-            error_name: "rms |u - u_Ghia| / U over both centrelines",
+            measure: CAVITY400_MEASURE,
+            error_name: CAVITY_ERROR_NAME,
             threshold: CAVITY400_THRESHOLD,
             threshold_reason: CAVITY400_MDBC_THRESHOLD_REASON,
             needs: "moving boundaries (<motion> mvrect), mDBC (Boundary=2)",
             vr_source: None,
-            only_options: &["baseline", "kgc1", "kgc2"],
+            only_options: CAVITY_OPTIONS,
             on_request: false,
         },
         AccuracyCase {
@@ -552,12 +558,12 @@ pub fn accuracy_cases() -> Vec<AccuracyCase> {
                 re: 400,
                 t_avg: 2.0,
             },
-            error_name: "rms |u - u_Ghia| / U over both centrelines",
+            error_name: CAVITY_ERROR_NAME,
             threshold: CAVITY400_THRESHOLD,
             threshold_reason: CAVITY400_TALK_THRESHOLD_REASON,
             needs: "moving boundaries (<motion> mvrect)",
             vr_source: None,
-            only_options: &["baseline", "kgc1", "kgc2"],
+            only_options: CAVITY_OPTIONS,
             on_request: true,
         },
     ]
