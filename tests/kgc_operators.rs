@@ -548,3 +548,89 @@ fn order2_limiter_mixes_exact_operators_and_keeps_order2_on_full_supports_only()
         }
     }
 }
+
+#[test]
+fn solver_coefficients_are_the_composed_operator() {
+    // blend::solver_coeffs writes out, with fewer divisions, the operator of docs/kgc.md
+    // §8.1-8.2: first-order coefficients, order 2 mixed in by the order-2 limiter where the
+    // support is full, the free-surface blend φ, packed in f32. Composed here from the
+    // documented pieces, it must give the same coefficients on every kind of support.
+    use surge::kgc::blend::{factor, second_order_factor, solver_coeffs};
+    use surge::kgc::gradient::Coeffs;
+    let dp = 0.1;
+    let (mut cases, mut partial_t, mut partial_phi) = (0, 0, 0);
+    for two_d in [true, false] {
+        let (h, k) = hk(two_d, dp);
+        let ax = axes(two_d);
+        let mut keeps = supports(dp);
+        // Supports between full and one-sided, where φ and t lie strictly inside (0, 1).
+        for depth in [1.0, 1.5, 2.0, 2.5] {
+            keeps.push((
+                "surface above",
+                Box::new(move |q: [f64; 3]| q[2] <= depth * dp),
+            ));
+        }
+        for (_, keep) in keeps {
+            for (jit, vj, seed) in [(0.0, 0.0, 1u64), (0.15, 0.1, 3), (0.3, 0.2, 7)] {
+                let (pos, vol) = set(two_d, dp, h, [0.0; 3], jit, vj, seed, &keep);
+                let p = Points {
+                    pos: &pos,
+                    vol: &vol,
+                    axes: ax,
+                    kernel: k,
+                    h,
+                };
+                let m = p.moments(0);
+                for order in [Order::First, Order::Second] {
+                    let c1 = Coeffs::first_order(&m, ax, h);
+                    let phi = factor(m.gamma, c1.divisors(), ax);
+                    let co = if order == Order::Second {
+                        let c2 = c1.raised(&m, ax, h);
+                        let t = if (0..3).all(|a| !ax[a] || c2.second[a]) {
+                            second_order_factor(c2.a, c2.divisors(), ax, h)
+                        } else {
+                            0.0
+                        };
+                        if t > 0.0 && t < 1.0 {
+                            partial_t += 1;
+                        }
+                        Coeffs::mix(&c1, &c2, t)
+                    } else {
+                        c1
+                    };
+                    if phi > 0.0 && phi < 1.0 {
+                        partial_phi += 1;
+                    }
+                    let want = co.to_f32(phi);
+                    let got = solver_coeffs(&m, order, ax, h);
+                    for a in 0..3 {
+                        // The two forms round differently in f64 (a multiply by 1/γ for a
+                        // division by γ, n·a kept instead of (n·a)/n·n, 1/(1/D) for D);
+                        // packed to f32 they agree to a few f32 ulps: 1e-6 relative, on
+                        // the scale of the coefficient (|ñ| ~ 1, |ã| ~ 1/h).
+                        let (sn, sa) = (1.0f32, 1.0 / h as f32);
+                        assert!(
+                            (got.n[a] - want.n[a]).abs() <= 1e-6 * sn.max(want.n[a].abs()),
+                            "n[{a}] {} vs {} ({order:?}, 2D {two_d})",
+                            got.n[a],
+                            want.n[a]
+                        );
+                        assert!(
+                            (got.a[a] - want.a[a]).abs() <= 1e-6 * sa.max(want.a[a].abs()),
+                            "a[{a}] {} vs {} ({order:?}, 2D {two_d})",
+                            got.a[a],
+                            want.a[a]
+                        );
+                    }
+                    cases += 1;
+                }
+            }
+        }
+    }
+    // The sets reach the limiters' ramps, not only their ends (else the test would only
+    // check the two plateaus).
+    assert!(
+        partial_t > 0 && partial_phi > 0,
+        "t {partial_t}, phi {partial_phi} of {cases}"
+    );
+}

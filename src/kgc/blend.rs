@@ -25,8 +25,9 @@
 //! surface back the full uncorrected restoring term.
 
 use super::Order;
-use super::gradient::{Coeffs, Coeffs32};
+use super::gradient::Coeffs32;
 use super::moments::Moments;
+use super::{mollifier, normalise};
 
 /// Dᵅ at and below which the operators are the uncorrected ones.
 pub const D_OFF: f64 = 0.5;
@@ -76,28 +77,89 @@ pub fn second_order_factor(a2: [f64; 3], d2: [f64; 3], axes: [bool; 3], h: f64) 
     (1.0 - ramp(amax, A2_ON, A2_OFF)) * ramp(dmin, D_OFF, D_ON)
 }
 
+/// 1/(hi − lo) of the two ramps, so that a ramp is a multiply (src/kgc/blend.rs, [`ramp`]).
+const INV_GAMMA_SPAN: f64 = 1.0 / (GAMMA_ON - GAMMA_OFF);
+const INV_D_SPAN: f64 = 1.0 / (D_ON - D_OFF);
+const INV_A2_SPAN: f64 = 1.0 / (A2_OFF - A2_ON);
+
+/// [`ramp`] with the reciprocal of its span given.
+#[inline(always)]
+fn ramp_inv(x: f64, lo: f64, inv_span: f64) -> f64 {
+    let t = ((x - lo) * inv_span).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
 /// The coefficients the solvers use (uniform: src/sph/kgc_pass.rs; VR: src/vr/solver.rs) for
 /// a particle with moments `m`: the first-order correction, with order 2 mixed in by
 /// [`second_order_factor`] where the support is full, then blended with the uncorrected
 /// gradient by the free-surface factor φ of the first-order indicators ([`factor`]).
 ///
-/// The focal weights are not computed (the solvers use the difference form), and order 2
-/// starts from the first-order coefficients instead of solving them again: each is once per
-/// particle and evaluation, a quarter of KGC 2's overhead in 2D before (docs/kgc.md §10).
+/// The same operator as `Coeffs::first_order`, `Coeffs::raised`, `Coeffs::mix` and
+/// `Coeffs::to_f32` composed (src/kgc/gradient.rs; equal up to rounding, checked by
+/// tests/kgc_operators.rs `solver_coefficients_are_the_composed_operator`), written out
+/// so that each particle pays few divisions: 1/γ once for all the first-order mollifiers
+/// aᵅ = −βᵅ/γ, one 1/Dᵅ per axis, the ramps as multiplies, the mixed nᵅaᵅ kept as a product
+/// (no division by the mixed nᵅ), and the second-order 1/Dᵅ only where order 2 is mixed in
+/// (3 divisions per particle instead of 8 in 2D with order 1, 7 instead of 18 with order 2;
+/// the focal weights are not computed, the solvers use the difference form).
 pub fn solver_coeffs(m: &Moments, order: Order, axes: [bool; 3], h: f64) -> Coeffs32 {
-    let c1 = Coeffs::first_order(m, axes, h);
-    let phi = factor(m.gamma, c1.divisors(), axes);
-    let co = if order == Order::Second {
-        let c2 = c1.raised(m, axes, h);
-        let full = (0..3).all(|k| !axes[k] || c2.second[k]);
+    // Constant axes and order in each arm, so that the loops over the axes unroll.
+    match (order, axes) {
+        (Order::First, [true, false, true]) => coeffs::<false>(m, [true, false, true], h),
+        (Order::First, [true, true, true]) => coeffs::<false>(m, [true, true, true], h),
+        (Order::Second, [true, false, true]) => coeffs::<true>(m, [true, false, true], h),
+        (Order::Second, [true, true, true]) => coeffs::<true>(m, [true, true, true], h),
+        (Order::First, _) => coeffs::<false>(m, axes, h),
+        (Order::Second, _) => coeffs::<true>(m, axes, h),
+    }
+}
+
+#[inline(always)]
+fn coeffs<const SECOND: bool>(m: &Moments, axes: [bool; 3], h: f64) -> Coeffs32 {
+    let inv_gamma = 1.0 / m.gamma;
+    let (mut a1, mut n1) = ([0.0f64; 3], [0.0f64; 3]);
+    let mut dmin = f64::INFINITY;
+    for k in 0..3 {
+        if axes[k] {
+            a1[k] = -m.beta[k] * inv_gamma;
+            let d = normalise::divisor(m, a1, k).max(normalise::D_MIN);
+            n1[k] = 1.0 / d;
+            dmin = dmin.min(d);
+        }
+    }
+    let phi = ramp_inv(m.gamma, GAMMA_OFF, INV_GAMMA_SPAN) * ramp_inv(dmin, D_OFF, INV_D_SPAN);
+    // nᵅ and nᵅaᵅ of the operator, order 2 mixed in with weight t.
+    let mut n = n1;
+    let mut na = [n1[0] * a1[0], n1[1] * a1[1], n1[2] * a1[2]];
+    if SECOND {
+        let a2 = mollifier::alpha(m, Order::Second, axes, h);
+        let (mut full, mut amax, mut dmin2) = (true, 0.0f64, f64::INFINITY);
+        let mut d2 = [0.0f64; 3];
+        for k in 0..3 {
+            if axes[k] {
+                d2[k] = normalise::divisor(m, a2, k);
+                full &= d2[k].abs() >= normalise::D2_MIN;
+                amax = amax.max(a2[k].abs() * h);
+                dmin2 = dmin2.min(d2[k]);
+            }
+        }
         let t = if full {
-            second_order_factor(c2.a, c2.divisors(), axes, h)
+            (1.0 - ramp_inv(amax, A2_ON, INV_A2_SPAN)) * ramp_inv(dmin2, D_OFF, INV_D_SPAN)
         } else {
             0.0
         };
-        Coeffs::mix(&c1, &c2, t)
-    } else {
-        c1
-    };
-    co.to_f32(phi)
+        if t > 0.0 {
+            for k in 0..3 {
+                if axes[k] {
+                    let n2 = 1.0 / d2[k];
+                    n[k] = (1.0 - t) * n1[k] + t * n2;
+                    na[k] = (1.0 - t) * n1[k] * a1[k] + t * n2 * a2[k];
+                }
+            }
+        }
+    }
+    Coeffs32 {
+        a: [0, 1, 2].map(|k| (phi * na[k]) as f32),
+        n: [0, 1, 2].map(|k| (1.0 + phi * (n[k] - 1.0)) as f32),
+    }
 }
