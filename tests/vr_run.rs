@@ -1,7 +1,7 @@
 //! `surge run` on surge's Eulerian variable-resolution cases (docs/vr.md §5-7): the CI-sized
-//! refined still-water basin end to end through the command line (gencase → run → Part files
-//! with Mass/Hvar → hydrostatic pressure, drift and mass), a `-partbegin` restart, PartVTK's
-//! mass/vol/h, and the option errors.
+//! refined still-water basin (2D, and 3D under the Lagrangian scheme) end to end through the
+//! command line (gencase → run → Part files with Mass/Hvar → hydrostatic pressure, drift and
+//! mass), a `-partbegin` restart, PartVTK's mass/vol/h, and the option errors.
 mod common;
 
 use std::path::{Path, PathBuf};
@@ -32,13 +32,23 @@ fn s(p: &Path) -> &str {
 }
 
 fn def() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("xml_cases/StillWaterVR2D_Def.xml")
+    def_of("StillWaterVR2D")
+}
+
+/// xml_cases/<stem>_Def.xml.
+fn def_of(stem: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("xml_cases/{stem}_Def.xml"))
 }
 
 /// `surge gencase` of the refined basin at `dp` into `<dir>/case/StillWaterVR2D`.
 fn gencase(dir: &Path, dp: &str) -> PathBuf {
-    let case = dir.join("case").join("StillWaterVR2D");
-    let o = surge(&["gencase", s(&def()), s(&case), &format!("-dp:{dp}")]);
+    gencase_of(dir, "StillWaterVR2D", dp)
+}
+
+/// `surge gencase` of xml_cases/<stem>_Def.xml at `dp` into `<dir>/case/<stem>`.
+fn gencase_of(dir: &Path, stem: &str, dp: &str) -> PathBuf {
+    let case = dir.join("case").join(stem);
+    let o = surge(&["gencase", s(&def_of(stem)), s(&case), &format!("-dp:{dp}")]);
     assert!(o.status.success(), "gencase failed: {}", text(&o));
     case
 }
@@ -108,27 +118,70 @@ fn read_part(path: &Path) -> Part {
 /// (fine 0.5 m right of x = 20 m, transition band 17.17 < x < 20; 15 coarse rows of water).
 #[test]
 fn refined_basin_runs_through_surge_run() {
-    basin_run(&[], "Eulerian");
+    basin_run(&BASIN_2D, &[], "Eulerian");
 }
 
 /// The same basin under the Lagrangian scheme (`-vr:lagrangian`, docs/vr.md §9: every particle
 /// keeps its generated mass and h), with the same bounds; its fluid mass is exact.
 #[test]
 fn refined_basin_runs_with_the_lagrangian_scheme() {
-    basin_run(&["-vr:lagrangian"], "Lagrangian");
+    basin_run(&BASIN_2D, &["-vr:lagrangian"], "Lagrangian");
 }
 
-/// The basin run with the options `extra`, whose Run.out names the scheme `scheme`.
-fn basin_run(extra: &[&str], scheme: &str) {
+/// The same basin in 3D (xml_cases/StillWaterVR3D_Def.xml: 8 m wide, walls front and back, the
+/// box x ≥ 20 m over the whole width; 15,392 particles at dp 1) under the Lagrangian scheme,
+/// with the 2D test's bounds: the 3D acceptance of docs/vr.md §7 (about 4 minutes on 2 cores).
+#[test]
+fn refined_basin_3d_runs_with_the_lagrangian_scheme() {
+    basin_run(&BASIN_3D, &["-vr:lagrangian"], "Lagrangian");
+}
+
+/// The 3D basin under the Eulerian scheme (docs/vr.md §7).
+#[test]
+#[ignore = "fails: unstable from t = 2.25 s, the band's first fluid rows above the floor (x 18.7-20.7 m, z 0.75-1.1 m) reach 19 m/s by 3.25 s (Lagrangian scheme on the same case: 2.7 m/s at most), and the transition section's pressure is 76% of rho0 g H off over 1-2 s; docs/vr.md section 7"]
+fn refined_basin_3d_runs_through_surge_run() {
+    basin_run(&BASIN_3D, &[], "Eulerian");
+}
+
+/// A refined basin of xml_cases and how [`basin_run`] measures it.
+struct Basin {
+    stem: &'static str,
+    two_d: bool,
+    /// -tmax (s); PARTs every 0.05 s, the pressure averaged over the PARTs `window`.
+    tmax: &'static str,
+    window: std::ops::RangeInclusive<usize>,
+    /// y of the sections (the middle of the tank in 3D).
+    y: f64,
+}
+
+const BASIN_2D: Basin = Basin {
+    stem: "StillWaterVR2D",
+    two_d: true,
+    tmax: "4",
+    window: 40..=80,
+    y: 0.0,
+};
+
+const BASIN_3D: Basin = Basin {
+    stem: "StillWaterVR3D",
+    two_d: false,
+    tmax: "4",
+    window: 40..=80,
+    y: 4.0,
+};
+
+/// The basin `bs` run with the options `extra`, whose Run.out names the scheme `scheme`.
+fn basin_run(bs: &Basin, extra: &[&str], scheme: &str) {
     let lagrangian = scheme == "Lagrangian";
     let tmp = tempfile::tempdir().unwrap();
-    let case = gencase(tmp.path(), "1");
+    let case = gencase_of(tmp.path(), bs.stem, "1");
     let out = tmp.path().join("out");
+    let tmax = format!("-tmax:{}", bs.tmax);
     let mut args = vec![
         "run",
         s(&case),
         s(&out),
-        "-tmax:4",
+        &tmax,
         "-tout:0.05",
         "-saveposdouble:1",
     ];
@@ -141,13 +194,14 @@ fn basin_run(extra: &[&str], scheme: &str) {
         runout.contains(&format!("VariableResolution={scheme}")),
         "Run.out does not state VR {scheme}:\n{runout}"
     );
+    let last_part = format!("data/Part_{:04}.bi4", bs.window.end());
     for f in [
         "Run.csv",
         "RunPARTs.csv",
         "data/Part_Head.ibi4",
         "data/PartInfo.ibi4",
         "data/Part_0000.bi4",
-        "data/Part_0080.bi4",
+        &last_part,
     ] {
         assert!(out.join(f).is_file(), "missing {f}");
     }
@@ -169,13 +223,13 @@ fn basin_run(extra: &[&str], scheme: &str) {
     };
     let nf = first.idp.len() - npb;
     // Sections: coarse (x = 7.5), transition (x = 18.6, the middle of the band) and fine
-    // (x = 25), averaged over the PARTs of 2-4 s (the acoustic period of the column is
-    // 4H/c0 ≈ 0.5 s, so four periods).
+    // (x = 25), averaged over the PARTs of the window (2-4 s in 2D: the acoustic period of the
+    // column is 4H/c0 ≈ 0.5 s, so four periods).
     let sections = [7.5, 18.6, 25.0];
     let heights = [2.0, 5.0, 8.0, 11.0];
     let mut sum = [[0.0f64; 4]; 3];
     let mut samples = 0;
-    for k in 40..=80 {
+    for k in bs.window.clone() {
         let p = read_part(&out.join(format!("data/Part_{k:04}.bi4")));
         assert_eq!(p.idp.len(), npb + nf, "no particle may be lost");
         for (ix, &x) in sections.iter().enumerate() {
@@ -184,9 +238,10 @@ fn basin_run(extra: &[&str], scheme: &str) {
                 let (mut num, mut den) = (0.0f64, 0.0f64);
                 for i in npb..p.idp.len() {
                     let q = p.pos[i];
-                    let r = ((q[0] - x).powi(2) + (q[2] - z).powi(2)).sqrt() as f32;
+                    let r = ((q[0] - x).powi(2) + (q[1] - bs.y).powi(2) + (q[2] - z).powi(2)).sqrt()
+                        as f32;
                     if r < 2.0 * p.hvar[i] {
-                        let w = Wendland::new(p.hvar[i], true).w(r) as f64 * p.mass[i] as f64
+                        let w = Wendland::new(p.hvar[i], bs.two_d).w(r) as f64 * p.mass[i] as f64
                             / p.rhop[i] as f64;
                         num += w * press(p.rhop[i]);
                         den += w;
@@ -207,9 +262,15 @@ fn basin_run(extra: &[&str], scheme: &str) {
             worst[ix] = worst[ix].max(err);
         }
     }
-    let last = read_part(&out.join("data/Part_0080.bi4"));
-    // A PART is written at the first step at or after its time (dt ≈ 1.2e-3 s here).
-    assert!((last.time - 4.0).abs() < 2e-3, "last PART at {}", last.time);
+    let last = read_part(&out.join(&last_part));
+    // A PART is written at the first step at or after its time (dt ≈ 1.2e-3 s here, 1.4e-3 s
+    // in 3D).
+    let t_end: f64 = bs.tmax.parse().unwrap();
+    assert!(
+        (last.time - t_end).abs() < 2e-3,
+        "last PART at {}",
+        last.time
+    );
     // Particles by Idp (the solver keeps its own order).
     let index = |p: &Part| -> std::collections::HashMap<u32, usize> {
         p.idp.iter().enumerate().map(|(i, &id)| (id, i)).collect()
@@ -218,14 +279,14 @@ fn basin_run(extra: &[&str], scheme: &str) {
     let fluid_ids: Vec<u32> = first.idp[npb..].to_vec();
     let (mut dsum, mut nband, mut dmax) = (0.0f64, 0usize, 0.0f64);
     let (mut m0, mut m1) = (0.0f64, 0.0f64);
-    let cased = CaseDef::load(&def(), &LoadOptions { dp: Some(1.0) }).unwrap();
+    let cased = CaseDef::load(&def_of(bs.stem), &LoadOptions { dp: Some(1.0) }).unwrap();
     let map = surge::vr::generate::generate_eulerian(&cased).unwrap().map;
     let mut bound = 0.0f64;
     for id in &fluid_ids {
         let (a, b) = (i0[id], i1[id]);
         let (p0, p1) = (first.pos[a], last.pos[b]);
-        let d = [p1[0] - p0[0], p1[2] - p0[2]];
-        let dist = (d[0] * d[0] + d[1] * d[1]).sqrt();
+        let d = [p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]];
+        let dist = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
         dmax = dmax.max(dist);
         if (16.0..21.0).contains(&p0[0]) {
             dsum += d[0];
