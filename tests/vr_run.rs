@@ -136,6 +136,35 @@ fn refined_basin_3d_runs_with_the_lagrangian_scheme() {
     basin_run(&BASIN_3D, &["-vr:lagrangian"], "Lagrangian");
 }
 
+/// `surge run` of the Eulerian scheme in 3D says in Run.out that it is unstable in the 3D
+/// basin (docs/vr.md §7) and points to the Lagrangian scheme; the 3D Lagrangian run and a 2D
+/// Eulerian run do not.
+#[test]
+fn eulerian_3d_run_warns() {
+    let tmp = tempfile::tempdir().unwrap();
+    let case3 = gencase_of(tmp.path(), "StillWaterVR3D", "1");
+    let case2 = gencase(tmp.path(), "1");
+    let warning = "VariableResolution=1 (Eulerian) in 3D is unstable";
+    for (case, extra, warns) in [
+        (&case3, None, true),
+        (&case3, Some("-vr:lagrangian"), false),
+        (&case2, None, false),
+    ] {
+        let out = tmp.path().join(format!("out{}{}", warns, extra.is_some()));
+        let mut args = vec!["run", s(case), s(&out), "-nsteps:1", "-sv:none"];
+        args.extend(extra);
+        let o = surge(&args);
+        assert!(o.status.success(), "run failed: {}", text(&o));
+        let runout = std::fs::read_to_string(out.join("Run.out")).unwrap();
+        assert_eq!(
+            runout.contains(warning),
+            warns,
+            "{} {extra:?}: warning expected {warns}",
+            case.display()
+        );
+    }
+}
+
 /// The 3D basin under the Eulerian scheme (docs/vr.md §7).
 #[test]
 #[ignore = "fails: unstable from t = 2.25 s, the band's first fluid rows above the floor (x 18.7-20.7 m, z 0.75-1.1 m) reach 19 m/s by 3.25 s (Lagrangian scheme on the same case: 2.7 m/s at most), and the transition section's pressure is 76% of rho0 g H off over 1-2 s; docs/vr.md section 7"]

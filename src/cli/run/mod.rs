@@ -123,6 +123,11 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
                 "KernelGradientCorrection=2 with VariableResolution=1 is experimental: stable in the refined still-water basin but 7.5% of rho0 g H off at its transition band (docs/vr.md §8.3); -kgc:1 is the tested coupling".into(),
             );
         }
+        if !c.data2d && scheme == crate::vr::scheme::VrScheme::Eulerian {
+            feature_warnings.push(
+                "VariableResolution=1 (Eulerian) in 3D is unstable in surge's tests: the refined 3D still basin reaches 19 m/s at the floor of its transition band after 2 s, driven by the mass following the map (docs/vr.md §7); -vr:lagrangian holds it".into(),
+            );
+        }
         if cfg.kgc != 0 && scheme == crate::vr::scheme::VrScheme::Lagrangian {
             feature_warnings.push(
                 "KernelGradientCorrection with VariableResolution=2 (Lagrangian) is untested: on the bundled VR piston tank -kgc:1 loses 11 fluid particles and overshoots the wave heights by up to 29% (docs/vr.md §9.3)".into(),
