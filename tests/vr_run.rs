@@ -61,6 +61,7 @@ struct Part {
     rhop: Vec<f32>,
     mass: Vec<f32>,
     hvar: Vec<f32>,
+    vel: Vec<[f32; 3]>,
 }
 
 fn floats(it: &Item, name: &str) -> Vec<f32> {
@@ -105,6 +106,10 @@ fn read_part(path: &Path) -> Part {
         rhop: floats(it, "Rhop"),
         mass: floats(it, "Mass"),
         hvar: floats(it, "Hvar"),
+        vel: match &it.array("Vel").expect("Vel").data {
+            ArrayData::Float3(v) => v.clone(),
+            d => panic!("Vel: type {}", d.type_name()),
+        },
     };
     assert_eq!(
         (p.mass.len(), p.hvar.len()),
@@ -167,35 +172,28 @@ fn eulerian_3d_run_warns() {
 
 /// The 3D basin under the Eulerian scheme (docs/vr.md §7).
 #[test]
-#[ignore = "fails: unstable from t = 2.25 s, the band's first fluid rows above the floor (x 18.7-20.7 m, z 0.75-1.1 m) reach 19 m/s by 3.25 s (Lagrangian scheme on the same case: 2.7 m/s at most), and the transition section's pressure is 76% of rho0 g H off over 1-2 s; docs/vr.md section 7"]
+#[ignore = "fails: the largest fluid speed over 2-4 s is 27.7 m/s (bound 4.43; Lagrangian on the same case 2.08), at the floor of the transition band, though the averaged pressure stays within 3.0/3.6/3.4% of rho0 g H and no particle is lost; docs/vr.md section 7"]
 fn refined_basin_3d_runs_through_surge_run() {
     basin_run(&BASIN_3D, &[], "Eulerian");
 }
 
-/// A refined basin of xml_cases and how [`basin_run`] measures it.
+/// A refined basin of xml_cases (both run to 4 s with a PART every 0.05 s).
 struct Basin {
     stem: &'static str,
     two_d: bool,
-    /// -tmax (s); PARTs every 0.05 s, the pressure averaged over the PARTs `window`.
-    tmax: &'static str,
-    window: std::ops::RangeInclusive<usize>,
-    /// y of the sections (the middle of the tank in 3D).
+    /// y of the pressure sections (the middle of the tank in 3D).
     y: f64,
 }
 
 const BASIN_2D: Basin = Basin {
     stem: "StillWaterVR2D",
     two_d: true,
-    tmax: "4",
-    window: 40..=80,
     y: 0.0,
 };
 
 const BASIN_3D: Basin = Basin {
     stem: "StillWaterVR3D",
     two_d: false,
-    tmax: "4",
-    window: 40..=80,
     y: 4.0,
 };
 
@@ -205,12 +203,11 @@ fn basin_run(bs: &Basin, extra: &[&str], scheme: &str) {
     let tmp = tempfile::tempdir().unwrap();
     let case = gencase_of(tmp.path(), bs.stem, "1");
     let out = tmp.path().join("out");
-    let tmax = format!("-tmax:{}", bs.tmax);
     let mut args = vec![
         "run",
         s(&case),
         s(&out),
-        &tmax,
+        "-tmax:4",
         "-tout:0.05",
         "-saveposdouble:1",
     ];
@@ -223,14 +220,13 @@ fn basin_run(bs: &Basin, extra: &[&str], scheme: &str) {
         runout.contains(&format!("VariableResolution={scheme}")),
         "Run.out does not state VR {scheme}:\n{runout}"
     );
-    let last_part = format!("data/Part_{:04}.bi4", bs.window.end());
     for f in [
         "Run.csv",
         "RunPARTs.csv",
         "data/Part_Head.ibi4",
         "data/PartInfo.ibi4",
         "data/Part_0000.bi4",
-        &last_part,
+        "data/Part_0080.bi4",
     ] {
         assert!(out.join(f).is_file(), "missing {f}");
     }
@@ -252,15 +248,19 @@ fn basin_run(bs: &Basin, extra: &[&str], scheme: &str) {
     };
     let nf = first.idp.len() - npb;
     // Sections: coarse (x = 7.5), transition (x = 18.6, the middle of the band) and fine
-    // (x = 25), averaged over the PARTs of the window (2-4 s in 2D: the acoustic period of the
-    // column is 4H/c0 ≈ 0.5 s, so four periods).
+    // (x = 25), averaged over the PARTs of 2-4 s (the acoustic period of the column is
+    // 4H/c0 ≈ 0.5 s, so four periods).
     let sections = [7.5, 18.6, 25.0];
     let heights = [2.0, 5.0, 8.0, 11.0];
     let mut sum = [[0.0f64; 4]; 3];
     let mut samples = 0;
-    for k in bs.window.clone() {
+    let mut vmax = 0.0f32;
+    for k in 40..=80 {
         let p = read_part(&out.join(format!("data/Part_{k:04}.bi4")));
         assert_eq!(p.idp.len(), npb + nf, "no particle may be lost");
+        for v in &p.vel[npb..] {
+            vmax = vmax.max((v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt());
+        }
         for (ix, &x) in sections.iter().enumerate() {
             for (iz, &z) in heights.iter().enumerate() {
                 // Shepard interpolation with each particle's own h and volume m/ρ.
@@ -291,15 +291,10 @@ fn basin_run(bs: &Basin, extra: &[&str], scheme: &str) {
             worst[ix] = worst[ix].max(err);
         }
     }
-    let last = read_part(&out.join(&last_part));
+    let last = read_part(&out.join("data/Part_0080.bi4"));
     // A PART is written at the first step at or after its time (dt ≈ 1.2e-3 s here, 1.4e-3 s
     // in 3D).
-    let t_end: f64 = bs.tmax.parse().unwrap();
-    assert!(
-        (last.time - t_end).abs() < 2e-3,
-        "last PART at {}",
-        last.time
-    );
+    assert!((last.time - 4.0).abs() < 2e-3, "last PART at {}", last.time);
     // Particles by Idp (the solver keeps its own order).
     let index = |p: &Part| -> std::collections::HashMap<u32, usize> {
         p.idp.iter().enumerate().map(|(i, &id)| (id, i)).collect()
@@ -340,11 +335,21 @@ fn basin_run(bs: &Basin, extra: &[&str], scheme: &str) {
     let dm = (m1 - m0) / m0;
     let bound = 2.0 * bound / m0;
     eprintln!(
-        "{} particles ({nf} fluid); worst pressure error coarse/transition/fine {:.4}/{:.4}/{:.4} of rho0 g H; band drift {drift:.4} m ({nband} particles); max displacement {dmax:.4} m; fluid mass change {dm:.2e} (bound {bound:.2e})",
+        "{} particles ({nf} fluid); worst pressure error coarse/transition/fine {:.4}/{:.4}/{:.4} of rho0 g H; band drift {drift:.4} m ({nband} particles); max displacement {dmax:.4} m; largest fluid speed over 2-4 s {vmax:.3} m/s; fluid mass change {dm:.2e} (bound {bound:.2e})",
         npb + nf,
         worst[0],
         worst[1],
         worst[2]
+    );
+    // Still water: no fluid particle faster, once the start-up has settled (2-4 s), than one
+    // falling from rest through a coarse spacing, √(2 g dp) = 4.43 m/s at dp 1 (the DBC
+    // settling moves particles by about that). The averaged pressure does not see a local
+    // instability (the 3D Eulerian run below: 19 m/s at the band's floor, pressure within
+    // 3.6%), this bound does.
+    let vbound = (2.0 * gz * 1.0f64).sqrt() as f32;
+    assert!(
+        vmax < vbound,
+        "largest fluid speed over 2-4 s {vmax} m/s >= {vbound} m/s"
     );
     // Tolerance: the uniform runs' 4% of ρ0 g H (tests/sph_hydrostatic.rs: DBC over-pressure
     // plus the finite averaging window of the acoustic oscillation) widened to 6% for this

@@ -43,9 +43,11 @@ pub const A2_ON: f64 = 0.3;
 /// |aᵅ| h of the second-order mollifier at and above which the solver uses order 1.
 pub const A2_OFF: f64 = 0.6;
 
-/// C¹ ramp from 0 at `lo` to 1 at `hi` (smoothstep).
+/// C¹ ramp from 0 at `lo` to 1 at `hi` (smoothstep). Called with constant ends, so the
+/// reciprocal of the span folds and the ramp is a multiply.
+#[inline(always)]
 fn ramp(x: f64, lo: f64, hi: f64) -> f64 {
-    let t = ((x - lo) / (hi - lo)).clamp(0.0, 1.0);
+    let t = ((x - lo) * (1.0 / (hi - lo))).clamp(0.0, 1.0);
     t * t * (3.0 - 2.0 * t)
 }
 
@@ -75,18 +77,6 @@ pub fn second_order_factor(a2: [f64; 3], d2: [f64; 3], axes: [bool; 3], h: f64) 
         dmin = dmin.min(d2[k]);
     }
     (1.0 - ramp(amax, A2_ON, A2_OFF)) * ramp(dmin, D_OFF, D_ON)
-}
-
-/// 1/(hi − lo) of the two ramps, so that a ramp is a multiply (src/kgc/blend.rs, [`ramp`]).
-const INV_GAMMA_SPAN: f64 = 1.0 / (GAMMA_ON - GAMMA_OFF);
-const INV_D_SPAN: f64 = 1.0 / (D_ON - D_OFF);
-const INV_A2_SPAN: f64 = 1.0 / (A2_OFF - A2_ON);
-
-/// [`ramp`] with the reciprocal of its span given.
-#[inline(always)]
-fn ramp_inv(x: f64, lo: f64, inv_span: f64) -> f64 {
-    let t = ((x - lo) * inv_span).clamp(0.0, 1.0);
-    t * t * (3.0 - 2.0 * t)
 }
 
 /// The coefficients the solvers use (uniform: src/sph/kgc_pass.rs; VR: src/vr/solver.rs) for
@@ -127,7 +117,7 @@ fn coeffs<const SECOND: bool>(m: &Moments, axes: [bool; 3], h: f64) -> Coeffs32 
             dmin = dmin.min(d);
         }
     }
-    let phi = ramp_inv(m.gamma, GAMMA_OFF, INV_GAMMA_SPAN) * ramp_inv(dmin, D_OFF, INV_D_SPAN);
+    let phi = ramp(m.gamma, GAMMA_OFF, GAMMA_ON) * ramp(dmin, D_OFF, D_ON);
     // nᵅ and nᵅaᵅ of the operator, order 2 mixed in with weight t.
     let mut n = n1;
     let mut na = [n1[0] * a1[0], n1[1] * a1[1], n1[2] * a1[2]];
@@ -144,7 +134,7 @@ fn coeffs<const SECOND: bool>(m: &Moments, axes: [bool; 3], h: f64) -> Coeffs32 
             }
         }
         let t = if full {
-            (1.0 - ramp_inv(amax, A2_ON, INV_A2_SPAN)) * ramp_inv(dmin2, D_OFF, INV_D_SPAN)
+            (1.0 - ramp(amax, A2_ON, A2_OFF)) * ramp(dmin2, D_OFF, D_ON)
         } else {
             0.0
         };
@@ -153,7 +143,7 @@ fn coeffs<const SECOND: bool>(m: &Moments, axes: [bool; 3], h: f64) -> Coeffs32 
                 if axes[k] {
                     let n2 = 1.0 / d2[k];
                     n[k] = (1.0 - t) * n1[k] + t * n2;
-                    na[k] = (1.0 - t) * n1[k] * a1[k] + t * n2 * a2[k];
+                    na[k] = (1.0 - t) * na[k] + t * n2 * a2[k];
                 }
             }
         }
