@@ -762,7 +762,7 @@ pub enum PairPath {
 }
 
 /// True when the CPU runs the `avx2,fma` builds of the passes.
-fn has_avx2_fma() -> bool {
+pub(crate) fn has_avx2_fma() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
         std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")

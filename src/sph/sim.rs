@@ -855,7 +855,7 @@ fn out_motive(
 
 /// `SURGE_PAIR_PATH` (for tests and benchmarks only): `scalar` forces the scalar pair loop,
 /// `batch-baseline` the batched lanes without AVX2; unset (or `auto`) is [`PairPath::Auto`].
-fn pair_path_from_env() -> PairPath {
+pub(crate) fn pair_path_from_env() -> PairPath {
     match std::env::var("SURGE_PAIR_PATH").as_deref() {
         Ok("scalar") => PairPath::Scalar,
         Ok("batch-baseline") => PairPath::BatchBaseline,

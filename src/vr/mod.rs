@@ -7,10 +7,12 @@
 //!   per-particle `Mass` and `Hvar` arrays in Case.bi4.
 //! * [`relax`]: the packing of the transition band that puts its particles in equilibrium.
 //! * [`solver`]: the integrator (grad-h kernel term, mass sources, DBC, Symplectic).
+//! * `lanes`: the solver's pair loop in 8-wide lanes (as the uniform solver's).
 //! * [`stepper`]: the integrator behind the `sph::Stepper` interface that `surge run` drives.
 //! * [`load`]: the map and masses of a case loaded by `surge run` (Case.bi4 or a restart PART).
 //! * [`zones`]: a GenCase multi-zone VRes case turned into one Eulerian case (`-vres`).
 pub mod generate;
+mod lanes;
 pub mod load;
 pub mod map;
 pub mod relax;

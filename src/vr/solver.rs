@@ -17,6 +17,7 @@
 //! (docs/vr.md §8; a type parameter `C: Correction` as in the uniform solver, so a run
 //! without it compiles to the uncorrected loop). Anything else is refused by
 //! [`check_options`] with the option named.
+use super::lanes;
 use super::map::ResolutionMap;
 use super::scheme::VrScheme;
 use crate::case::parameters::Parameters;
@@ -28,6 +29,7 @@ use crate::kgc::moments::Moments;
 use crate::kgc::pressure::pressure_pair;
 use crate::sph::cells::{CellGrid, CellRanges, for_neighbour_rows};
 use crate::sph::config::{KernelKind, RunConfig, StepAlgorithm, ViscoKind};
+use crate::sph::interaction::PairPath;
 use crate::sph::particles::Particles;
 use crate::sph::physics::{Artificial, Ddt, Pair, PairConsts, Viscosity};
 use crate::sph::sim::{ExcludedBuf, OUT_POS, OUT_RHO};
@@ -108,6 +110,10 @@ pub struct VrSim<D: Ddt, C: Correction = NoKgc> {
     /// Whether mass and h follow the map (Eulerian) or stay each particle's own (Lagrangian,
     /// docs/vr.md §9): chosen once, tested once per position update and per evaluation.
     scheme: VrScheme,
+    /// The pair loop's form (src/vr/lanes.rs): lanes, in the `avx2,fma` build where the CPU
+    /// has it, unless `SURGE_PAIR_PATH` asks for the scalar loop or the baseline lanes
+    /// (tests and benchmarks only, as for the uniform solver).
+    pair_path: PairPath,
 }
 
 /// One pair of the force loop (kept between the loops of a corrected particle).
@@ -222,6 +228,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             kgc: std::marker::PhantomData,
             kgc_lag: Vec::new(),
             scheme,
+            pair_path: crate::sph::sim::pair_path_from_env(),
         };
         s.update_resolution(0..np);
         for i in 0..np {
@@ -424,160 +431,212 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
         };
         // The pair constants that do not depend on h̄.
         let base = pair_base(&ph);
+        // The lanes (src/vr/lanes.rs) for every particle whose pairs take the uncorrected
+        // terms.
+        let lanes_ok = self.pair_path != PairPath::Scalar;
+        let avx2 = self.pair_path == PairPath::Auto && crate::sph::interaction::has_avx2_fma();
+        let nb = lanes::Nb {
+            pos: &self.p.pos,
+            vel: &self.p.vel,
+            rhop: &self.p.rhop,
+            h: &self.h,
+            mass: &self.mass,
+            grad_h: &self.grad_h,
+            press: &press,
+            inv_rho: &inv_rho,
+            rate: &rate,
+            npb,
+        };
+        let sorted = if lanes_ok {
+            lanes::Sorted::new(&self.p.pos, &self.h, &order)
+        } else {
+            lanes::Sorted::new(&[], &[], &[])
+        };
         let res: Vec<([f32; 3], f32, f32, Coeffs32)> = (0..np)
             .into_par_iter()
-            .map_init(Vec::<VrPair>::new, |pairs, i| {
-                let pi = self.p.pos[i];
-                let fluid_i = i >= npb;
-                let (vi, rhoi, hi_, ghi) =
-                    (self.p.vel[i], self.p.rhop[i], self.h[i], self.grad_h[i]);
-                let (inv_rho_i, inv_mass_i) = (inv_rho[i], 1.0 / self.mass[i]);
-                let mut ace = [0.0f32; 3];
-                let mut ar = 0.0f32;
-                let mut ar_ddt = 0.0f32;
-                let mut near_bound = false;
-                let mut next = Coeffs32::IDENTITY;
-                let mut visc_dt = 0.0f32;
-                let c = grid.coords(pi);
-                let g = &grids[reach_of(hi_).min(grids.len() - 1)];
-                let geo = |j: usize| self.vr_pair::<MAP>(i, j);
-                // The pair terms; `gk` is the gradient of the pressure term and the velocity
-                // divergence: ∇̄W_ij, or with KGC (`corrected`) the blended corrected Gᵠ_ij of
-                // docs/vr.md §8.
-                let mut body = |q: &VrPair, gk: [f32; 3], corrected: bool| {
-                    let VrPair {
-                        dx,
-                        r2,
-                        hb,
-                        w,
-                        fac,
-                        dwdh,
-                        fr,
-                        ..
-                    } = *q;
-                    let j = q.j as usize;
-                    let vj = self.p.vel[j];
-                    let dv = [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]];
-                    let mj = self.mass[j];
-                    let rhoj = self.p.rhop[j];
-                    // Continuity (§3.2): standard + grad-h + S_CE (the last two with MAP only).
-                    let vdot = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
-                    let (vgh, vgm) = if MAP {
-                        (rate[i].0 + rate[j].0, rate[j].1)
-                    } else {
-                        (0.0, 0.0)
-                    };
-                    if corrected && !MAP {
-                        ar += mj * (dv[0] * gk[0] + dv[1] * gk[1] + dv[2] * gk[2]);
-                    } else if !MAP {
-                        ar += mj * (fac * vdot);
-                    } else if corrected {
-                        // §8: the divergence part v_ij·∇̄W_ij with Gᵠ_ij, the rest of the
-                        // grad-h term (½∂W/∂h (v_i·∇h_i + v_j·∇h_j) − v_ij·¼∂W/∂h (∇h_i − ∇h_j))
-                        // and S_CE as without KGC.
-                        let ghj = self.grad_h[j];
-                        let vg = dv[0] * gk[0] + dv[1] * gk[1] + dv[2] * gk[2];
-                        let vdh = dv[0] * (ghi[0] - ghj[0])
-                            + dv[1] * (ghi[1] - ghj[1])
-                            + dv[2] * (ghi[2] - ghj[2]);
-                        ar += mj * (vg + dwdh * (0.5 * vgh - 0.25 * vdh)) + vgm * w;
-                    } else {
-                        ar += mj * (fac * vdot + 0.5 * dwdh * vgh) + vgm * w;
-                    }
-                    if !fluid_i {
-                        return;
-                    }
-                    // Momentum (§3.3): pressure, viscosity, S_ME.
-                    let inv_rho_j = inv_rho[j];
-                    let rr = inv_rho_i * inv_rho_j;
-                    if corrected {
-                        // The conservative corrected pressure term (src/kgc/pressure.rs):
-                        // m_j (p_i Gᵠ_ij − p_j Gᵠ_ji)/(ρ_i ρ_j).
-                        let pp = pressure_pair(press[i] * rr, press[j] * rr, gk, &kgc[j], fr, w);
-                        for a in 0..3 {
-                            ace[a] -= mj * pp[a];
-                        }
-                    } else {
-                        let pfac = -mj * (press[i] + press[j]) * rr;
-                        for a in 0..3 {
-                            ace[a] += pfac * gk[a];
-                        }
-                    }
-                    let eta2 = 0.01 * hb * hb;
-                    let inv_r2eta = 1.0 / (r2 + eta2);
-                    let bound_j = j < npb;
-                    let pc = PairConsts {
-                        h: hb,
-                        eta2,
-                        ddt_d: 2.0 * hb * ph.ddt_value * ph.cs0,
-                        ..base
-                    };
-                    let pair = Pair {
-                        dx,
-                        r2,
-                        fr,
-                        dv,
-                        dot: vdot,
-                        rho_i: rhoi,
-                        rho_j: rhoj,
-                        inv_rho_j,
-                        inv_r2eta,
-                        mass_j: mj,
-                    };
-                    let visco = if bound_j {
-                        pc.visco_bound
-                    } else {
-                        pc.visco_fluid
-                    };
-                    let av = Artificial.ace(&pc, visco, &pair);
-                    for a in 0..3 {
-                        ace[a] += av[a];
-                    }
-                    visc_dt = visc_dt.max(hb * vdot.abs() * inv_r2eta);
-                    if D::ENABLED {
-                        if bound_j {
-                            near_bound = true;
+            .map_init(
+                || (Vec::<VrPair>::new(), lanes::Lanes::default()),
+                |(pairs, ln), i| {
+                    let pi = self.p.pos[i];
+                    let fluid_i = i >= npb;
+                    let (vi, rhoi, hi_, ghi) =
+                        (self.p.vel[i], self.p.rhop[i], self.h[i], self.grad_h[i]);
+                    let (inv_rho_i, inv_mass_i) = (inv_rho[i], 1.0 / self.mass[i]);
+                    let mut ace = [0.0f32; 3];
+                    let mut ar = 0.0f32;
+                    let mut ar_ddt = 0.0f32;
+                    let mut near_bound = false;
+                    let mut next = Coeffs32::IDENTITY;
+                    let mut visc_dt = 0.0f32;
+                    let c = grid.coords(pi);
+                    let g = &grids[reach_of(hi_).min(grids.len() - 1)];
+                    let geo = |j: usize| self.vr_pair::<MAP>(i, j);
+                    // The pair terms; `gk` is the gradient of the pressure term and the velocity
+                    // divergence: ∇̄W_ij, or with KGC (`corrected`) the blended corrected Gᵠ_ij of
+                    // docs/vr.md §8.
+                    let mut body = |q: &VrPair, gk: [f32; 3], corrected: bool| {
+                        let VrPair {
+                            dx,
+                            r2,
+                            hb,
+                            w,
+                            fac,
+                            dwdh,
+                            fr,
+                            ..
+                        } = *q;
+                        let j = q.j as usize;
+                        let vj = self.p.vel[j];
+                        let dv = [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]];
+                        let mj = self.mass[j];
+                        let rhoj = self.p.rhop[j];
+                        // Continuity (§3.2): standard + grad-h + S_CE (the last two with MAP only).
+                        let vdot = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
+                        let (vgh, vgm) = if MAP {
+                            (rate[i].0 + rate[j].0, rate[j].1)
                         } else {
-                            ar_ddt += if SERIES {
-                                self.ddt.term_series(&pc, &pair, dx[2])
-                            } else {
-                                self.ddt.term(&pc, &pair, dx[2])
-                            };
+                            (0.0, 0.0)
+                        };
+                        if corrected && !MAP {
+                            ar += mj * (dv[0] * gk[0] + dv[1] * gk[1] + dv[2] * gk[2]);
+                        } else if !MAP {
+                            ar += mj * (fac * vdot);
+                        } else if corrected {
+                            // §8: the divergence part v_ij·∇̄W_ij with Gᵠ_ij, the rest of the
+                            // grad-h term (½∂W/∂h (v_i·∇h_i + v_j·∇h_j) − v_ij·¼∂W/∂h (∇h_i − ∇h_j))
+                            // and S_CE as without KGC.
+                            let ghj = self.grad_h[j];
+                            let vg = dv[0] * gk[0] + dv[1] * gk[1] + dv[2] * gk[2];
+                            let vdh = dv[0] * (ghi[0] - ghj[0])
+                                + dv[1] * (ghi[1] - ghj[1])
+                                + dv[2] * (ghi[2] - ghj[2]);
+                            ar += mj * (vg + dwdh * (0.5 * vgh - 0.25 * vdh)) + vgm * w;
+                        } else {
+                            ar += mj * (fac * vdot + 0.5 * dwdh * vgh) + vgm * w;
                         }
-                    }
-                    if MAP && !bound_j {
-                        // S_ME = −Σ (v_j/m_i)(m_j/ρ_j)(v_j·∇m_j) W_ij.
-                        let s = -(mj * inv_rho_j) * vgm * w * inv_mass_i;
-                        for a in 0..3 {
-                            ace[a] += s * vj[a];
+                        if !fluid_i {
+                            return;
                         }
-                    }
-                };
-                if C::ENABLED && fluid_i {
-                    // KGC (docs/vr.md §8): the pairs gathered, then the pair terms with the
-                    // coefficients of this evaluation.
-                    self.gather_pairs::<MAP>(i, g, &ranges, &order, c, pairs);
-                    let k = kgc[i];
-                    for q in pairs.iter() {
-                        body(q, k.weight(q.fr, q.w), true);
-                    }
-                    // i's coefficients at this state, from the same pairs, for the next
-                    // evaluation.
-                    next = self.kgc_coeffs(i, pairs, &inv_rho);
-                } else {
-                    for_neighbour_rows(g, &ranges, c, |rg, _shift| {
-                        for &jj in &order[rg] {
-                            if let Some(q) = geo(jj as usize) {
-                                body(&q, q.fr, false);
+                        // Momentum (§3.3): pressure, viscosity, S_ME.
+                        let inv_rho_j = inv_rho[j];
+                        let rr = inv_rho_i * inv_rho_j;
+                        if corrected {
+                            // The conservative corrected pressure term (src/kgc/pressure.rs):
+                            // m_j (p_i Gᵠ_ij − p_j Gᵠ_ji)/(ρ_i ρ_j).
+                            let pp =
+                                pressure_pair(press[i] * rr, press[j] * rr, gk, &kgc[j], fr, w);
+                            for a in 0..3 {
+                                ace[a] -= mj * pp[a];
+                            }
+                        } else {
+                            let pfac = -mj * (press[i] + press[j]) * rr;
+                            for a in 0..3 {
+                                ace[a] += pfac * gk[a];
                             }
                         }
-                    });
-                }
-                if D::ENABLED && !(D::BOUND_CANCELS && near_bound) {
-                    ar += ar_ddt;
-                }
-                (ace, ar, visc_dt, next)
-            })
+                        let eta2 = 0.01 * hb * hb;
+                        let inv_r2eta = 1.0 / (r2 + eta2);
+                        let bound_j = j < npb;
+                        let pc = PairConsts {
+                            h: hb,
+                            eta2,
+                            ddt_d: 2.0 * hb * ph.ddt_value * ph.cs0,
+                            ..base
+                        };
+                        let pair = Pair {
+                            dx,
+                            r2,
+                            fr,
+                            dv,
+                            dot: vdot,
+                            rho_i: rhoi,
+                            rho_j: rhoj,
+                            inv_rho_j,
+                            inv_r2eta,
+                            mass_j: mj,
+                        };
+                        let visco = if bound_j {
+                            pc.visco_bound
+                        } else {
+                            pc.visco_fluid
+                        };
+                        let av = Artificial.ace(&pc, visco, &pair);
+                        for a in 0..3 {
+                            ace[a] += av[a];
+                        }
+                        visc_dt = visc_dt.max(hb * vdot.abs() * inv_r2eta);
+                        if D::ENABLED {
+                            if bound_j {
+                                near_bound = true;
+                            } else {
+                                ar_ddt += if SERIES {
+                                    self.ddt.term_series(&pc, &pair, dx[2])
+                                } else {
+                                    self.ddt.term(&pc, &pair, dx[2])
+                                };
+                            }
+                        }
+                        if MAP && !bound_j {
+                            // S_ME = −Σ (v_j/m_i)(m_j/ρ_j)(v_j·∇m_j) W_ij.
+                            let s = -(mj * inv_rho_j) * vgm * w * inv_mass_i;
+                            for a in 0..3 {
+                                ace[a] += s * vj[a];
+                            }
+                        }
+                    };
+                    if C::ENABLED && fluid_i {
+                        // KGC (docs/vr.md §8): the pairs gathered, then the pair terms with the
+                        // coefficients of this evaluation.
+                        self.gather_pairs::<MAP>(i, g, &ranges, &order, c, pairs);
+                        let k = kgc[i];
+                        for q in pairs.iter() {
+                            body(q, k.weight(q.fr, q.w), true);
+                        }
+                        // i's coefficients at this state, from the same pairs, for the next
+                        // evaluation.
+                        next = self.kgc_coeffs(i, pairs, &inv_rho);
+                    } else if lanes_ok {
+                        let fi = lanes::Focal {
+                            vel: vi,
+                            rho: rhoi,
+                            h: hi_,
+                            gh: ghi,
+                            rate_h: if MAP { rate[i].0 } else { 0.0 },
+                            press: press[i],
+                            inv_rho: inv_rho_i,
+                            inv_mass: inv_mass_i,
+                        };
+                        let chunks = ln.gather::<MAP>(&nb, &sorted, i, g, &ranges, &order, c);
+                        if fluid_i {
+                            let s = lanes::fluid_on::<D, MAP, SERIES>(
+                                avx2,
+                                two_d,
+                                &base,
+                                ph.ddt_value,
+                                &self.ddt,
+                                &fi,
+                                chunks,
+                            );
+                            (ace, ar, ar_ddt) = (s.ace, s.ar, s.ar_ddt);
+                            (near_bound, visc_dt) = (s.near_bound, s.visc_dt);
+                        } else {
+                            ar = lanes::bound_on::<MAP>(avx2, two_d, &fi, chunks);
+                        }
+                    } else {
+                        for_neighbour_rows(g, &ranges, c, |rg, _shift| {
+                            for &jj in &order[rg] {
+                                if let Some(q) = geo(jj as usize) {
+                                    body(&q, q.fr, false);
+                                }
+                            }
+                        });
+                    }
+                    if D::ENABLED && !(D::BOUND_CANCELS && near_bound) {
+                        ar += ar_ddt;
+                    }
+                    (ace, ar, visc_dt, next)
+                },
+            )
             .collect();
         let mut r = Rates {
             ace: Vec::with_capacity(np),
@@ -1284,6 +1343,138 @@ mod tests {
         // The relaxation moved the band and reduced its gradient moment.
         let r = v.relaxed;
         assert!(r.moved > 500 && r.after < 0.25 * r.before, "{r:?}");
+    }
+
+    /// The lanes of src/vr/lanes.rs against the scalar pair loop: every pair term is the same
+    /// f32 sequence, so only the order of the sums differs. Both schemes, 2D and 3D, with
+    /// and without density diffusion, on a state with a velocity field (so that viscosity,
+    /// S_CE, S_ME and the grad-h rates are not zero).
+    #[test]
+    fn lanes_are_the_scalar_pair_loop() {
+        use super::{Ddt, PairConsts, PairPath, Rates, VrRun, VrSim, pair_base};
+        use crate::kgc::correction::NoKgc;
+        use crate::sph::physics::{Fourtakas, NoDdt};
+        use crate::vr::scheme::VrScheme;
+        fn rates_of<D: Ddt>(sim: &mut VrSim<D>, path: PairPath) -> Rates {
+            sim.pair_path = path;
+            sim.rates()
+        }
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        // The bundled piston tank without its <motion> and <special> (the piston at rest is a
+        // wall): coefsound 10 in shallow water, so that the DDT series does not hold for
+        // every pair (the lanes leave those pairs to the scalar term).
+        let tmp = tempfile::tempdir().unwrap();
+        let mut text = std::fs::read_to_string(root.join("xml_cases/PistonTankVR2D_Def.xml"));
+        let text = text.as_mut().unwrap();
+        for tag in ["motion", "special"] {
+            let a = text.find(&format!("<{tag}>")).unwrap();
+            let b = text.find(&format!("</{tag}>")).unwrap() + tag.len() + 3;
+            text.replace_range(a..b, "");
+        }
+        let still = tmp.path().join("StillTank_Def.xml");
+        std::fs::write(&still, &text).unwrap();
+        let check = |def: &std::path::Path, dp: f64, scheme: VrScheme, ddt: bool, series: bool| {
+            if ddt {
+                check_on(def, dp, scheme, Fourtakas, series)
+            } else {
+                check_on(def, dp, scheme, NoDdt, series)
+            }
+        };
+        fn check_on<D: Ddt>(
+            def: &std::path::Path,
+            dp: f64,
+            scheme: VrScheme,
+            ddt: D,
+            series: bool,
+        ) {
+            let stem = def.file_stem().unwrap().to_string_lossy();
+            let opts = crate::case::LoadOptions { dp: Some(dp) };
+            let case = crate::case::CaseDef::load(def, &opts).unwrap();
+            let v = crate::vr::generate::generate_eulerian(&case).unwrap();
+            let (mut st, _) = VrRun::start(&case, &v).unwrap();
+            st.scheme = scheme;
+            let mut sim = VrSim::<D, NoKgc>::new(st, ddt).unwrap();
+            let c = PairConsts {
+                h: sim.map.h_max() as f32,
+                ..pair_base(&sim.phys)
+            };
+            // The evaluation's SERIES (every pair takes the DDT series).
+            let all_series = D::ENABLED && crate::sph::physics::series_ok(&c);
+            assert_eq!(all_series, series, "{stem}: DDT series");
+            // A density perturbation of 2%, at rest (the fluid's density rate is then the
+            // density diffusion alone, so that a DDT pair the lanes missed would show), then
+            // with a smooth velocity field of about 1 m/s (viscosity, S_CE, S_ME and the
+            // grad-h rates).
+            for i in sim.p.npb..sim.p.len() {
+                let x = sim.p.pos[i];
+                sim.p.rhop[i] *= 1.0 + 0.02 * (0.7 * x[0] + 0.3 * x[2]).sin() as f32;
+            }
+            for moving in [false, true] {
+                if moving {
+                    for i in sim.p.npb..sim.p.len() {
+                        let x = sim.p.pos[i];
+                        sim.p.vel[i] = [
+                            (0.3 * x[2]).sin() as f32,
+                            if sim.phys.two_d {
+                                0.0
+                            } else {
+                                0.2 * (0.5 * x[0]).cos() as f32
+                            },
+                            (0.4 * x[0]).cos() as f32,
+                        ];
+                    }
+                }
+                let what = format!("{stem} {scheme:?} DDT {} moving {moving}", D::ENABLED);
+                compare(&mut sim, &what);
+            }
+        }
+        fn compare<D: Ddt>(sim: &mut VrSim<D>, what: &str) {
+            let scalar = rates_of(sim, PairPath::Scalar);
+            let npb = sim.p.npb;
+            for path in [PairPath::Auto, PairPath::BatchBaseline] {
+                let l = rates_of(sim, path);
+                // A max over the same pair terms: exactly the scalar one.
+                assert_eq!(l.visc_dt, scalar.visc_dt, "{what} {path:?}: dt term");
+                let mut differs = false;
+                // Boundary and fluid apart: the boundary's density rates (DBC walls under the
+                // moving fluid) are far larger than the fluid's.
+                for (kind, range) in [("boundary", 0..npb), ("fluid", npb..sim.p.len())] {
+                    let (mut da, mut sa, mut dr, mut sr) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
+                    for i in range {
+                        for k in 0..3 {
+                            da = da.max((l.ace[i][k] - scalar.ace[i][k]).abs());
+                            sa = sa.max(scalar.ace[i][k].abs());
+                        }
+                        dr = dr.max((l.ar[i] - scalar.ar[i]).abs());
+                        sr = sr.max(scalar.ar[i].abs());
+                    }
+                    eprintln!(
+                        "{what} {path:?} {kind}: max |Δace| {da:e} of {sa}, max |Δar| {dr:e} of {sr}"
+                    );
+                    // The same terms summed in another order: a difference of the order of
+                    // the f32 rounding of sums of some 30-100 terms, each up to about ten
+                    // times the result (pressure terms of opposite signs); bounded at 1e-5
+                    // of the largest value of its kind (measured: below 1e-6). A wrong or
+                    // missing term (S_CE, S_ME, grad-h, DDT, viscosity) is of the order of
+                    // the field itself; the smallest checked, the DDT pairs beyond the
+                    // series in the piston tank at rest, add up to 0.9% of its fluid's
+                    // largest density rate (measured with them left out of the lanes).
+                    assert!(da <= 1e-5 * sa, "{what} {path:?} {kind}: ace {da} of {sa}");
+                    assert!(dr <= 1e-5 * sr, "{what} {path:?} {kind}: ar {dr} of {sr}");
+                    differs |= da > 0.0 || dr > 0.0;
+                }
+                // And the lanes did run: a sum in another order differs somewhere.
+                assert!(differs, "{what} {path:?}: bitwise equal");
+            }
+        }
+        let basin_2d = root.join("xml_cases/StillWaterVR2D_Def.xml");
+        let basin_3d = root.join("xml_cases/StillWaterVR3D_Def.xml");
+        for scheme in [VrScheme::Eulerian, VrScheme::Lagrangian] {
+            check(&basin_2d, 1.0, scheme, true, true);
+            check(&basin_2d, 1.0, scheme, false, false);
+            check(&basin_3d, 2.0, scheme, true, true);
+            check(&still, 0.05, scheme, true, false);
+        }
     }
 
     #[test]
