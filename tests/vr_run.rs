@@ -134,28 +134,44 @@ fn refined_basin_runs_with_the_lagrangian_scheme() {
 }
 
 /// The same basin in 3D (xml_cases/StillWaterVR3D_Def.xml: 8 m wide, walls front and back, the
-/// box x ≥ 20 m over the whole width; 15,392 particles at dp 1) under the Lagrangian scheme,
+/// box x ≥ 20 m over the whole width, band 3 coarse h; 16,154 particles at dp 1) under the Lagrangian scheme,
 /// with the 2D test's bounds: the 3D acceptance of docs/vr.md §7 (about 4 minutes on 2 cores).
 #[test]
 fn refined_basin_3d_runs_with_the_lagrangian_scheme() {
     basin_run(&BASIN_3D, &["-vr:lagrangian"], "Lagrangian");
 }
 
-/// `surge run` of the Eulerian scheme in 3D says in Run.out that it is unstable in the 3D
-/// basin (docs/vr.md §7) and points to the Lagrangian scheme; the 3D Lagrangian run and a 2D
-/// Eulerian run do not.
+/// `surge run` of the Eulerian scheme in 3D with a steep transition band (the 3D basin with
+/// buffsizeh 2, unstable, docs/vr.md §7) says so in Run.out and points to a wider band or the
+/// Lagrangian scheme; the bundled 3D basin (buffsizeh 3), the steep one under the Lagrangian
+/// scheme and a 2D Eulerian run do not.
 #[test]
-fn eulerian_3d_run_warns() {
+fn eulerian_3d_run_with_a_steep_band_warns() {
     let tmp = tempfile::tempdir().unwrap();
     let case3 = gencase_of(tmp.path(), "StillWaterVR3D", "1");
+    let def = std::fs::read_to_string(def_of("StillWaterVR3D")).unwrap();
+    assert!(def.contains(r#"<buffsizeh v="3" />"#));
+    let steep_def = tmp.path().join("Steep_Def.xml");
+    std::fs::write(
+        &steep_def,
+        def.replace(r#"<buffsizeh v="3" />"#, r#"<buffsizeh v="2" />"#),
+    )
+    .unwrap();
+    let steep = tmp.path().join("case").join("Steep");
+    let o = surge(&["gencase", s(&steep_def), s(&steep), "-dp:1"]);
+    assert!(o.status.success(), "gencase failed: {}", text(&o));
     let case2 = gencase(tmp.path(), "1");
-    let warning = "VariableResolution=1 (Eulerian) in 3D is unstable";
-    for (case, extra, warns) in [
-        (&case3, None, true),
-        (&case3, Some("-vr:lagrangian"), false),
+    let warning = "VariableResolution=1 (Eulerian) in 3D with a steep transition band";
+    for (k, (case, extra, warns)) in [
+        (&steep, None, true),
+        (&steep, Some("-vr:lagrangian"), false),
+        (&case3, None, false),
         (&case2, None, false),
-    ] {
-        let out = tmp.path().join(format!("out{}{}", warns, extra.is_some()));
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let out = tmp.path().join(format!("out{k}"));
         let mut args = vec!["run", s(case), s(&out), "-nsteps:1", "-sv:none"];
         args.extend(extra);
         let o = surge(&args);
@@ -170,9 +186,9 @@ fn eulerian_3d_run_warns() {
     }
 }
 
-/// The 3D basin under the Eulerian scheme (docs/vr.md §7).
+/// The 3D basin under the Eulerian scheme (docs/vr.md §7): stable since its band is 3 coarse
+/// h wide (with 2 the largest fluid speed over 2-4 s was 27.7 m/s).
 #[test]
-#[ignore = "fails: the largest fluid speed over 2-4 s is 27.7 m/s (bound 4.43; Lagrangian on the same case 2.08), at the floor of the transition band, though the averaged pressure stays within 3.0/3.6/3.4% of rho0 g H and no particle is lost; docs/vr.md section 7"]
 fn refined_basin_3d_runs_through_surge_run() {
     basin_run(&BASIN_3D, &[], "Eulerian");
 }

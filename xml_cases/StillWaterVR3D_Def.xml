@@ -2,9 +2,12 @@
 <!-- Still water in a 3D basin with a refined region (surge's Eulerian variable resolution,
      docs/vr.md): StillWaterVR2D_Def.xml extruded to an 8 m wide tank with walls front and back
      (30 m x 8 m x 15 m of water), the part x >= 20 m refined by dpratio 2 over the whole width,
-     transition buffsizeh = 2 coarse h. tests/vr_run.rs runs it at -dp:1 (fine 0.5 m, 15,392
-     particles). The 4 m wide tank tried first, whose every kernel support holds a wall
-     particle, blew up (docs/vr.md section 7); this one has an interior across the band. -->
+     transition buffsizeh = 3 coarse h (with 2, as in the 2D basin, the Eulerian scheme goes
+     unstable at the floor of the band in 3D: the mass gradient 3 ln 2 / buffsizeh must stay
+     near the 2D basin's 2 ln 2 / 2, docs/vr.md section 7). tests/vr_run.rs runs it at -dp:1
+     (fine 0.5 m, 16,154 particles). The 4 m wide tank tried first, whose every kernel support
+     holds a wall particle, blew up (docs/vr.md section 7); this one has an interior across the
+     band. -->
 <case>
     <casedef>
         <constantsdef>
@@ -49,7 +52,7 @@
                 <point x="20" y="-2" z="-2" />
                 <endpoint x="33" y="10" z="18" />
                 <dpratio v="2" />
-                <buffsizeh v="2" />
+                <buffsizeh v="3" />
             </bufferbox>
         </vres>
     </casedef>

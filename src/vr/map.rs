@@ -34,6 +34,8 @@ pub struct MapBox {
     pub ln_ratio: f64,
     /// Width of the transition band (outside the box).
     pub band: f64,
+    /// That width in units of the parent zone's h (`buffsizeh`).
+    pub buffsizeh: f64,
 }
 
 /// h(x), m(x), dp(x) over the domain.
@@ -91,6 +93,7 @@ impl ResolutionMap {
                 max: b.max,
                 ln_ratio: b.dpratio.ln(),
                 band: b.buffsizeh * parent_h,
+                buffsizeh: b.buffsizeh,
             });
             for c in &b.children {
                 add(c, parent_h / b.dpratio, out);
@@ -106,6 +109,17 @@ impl ResolutionMap {
             dim: if two_d { 2 } else { 3 },
             boxes,
         }
+    }
+
+    /// The steepest mass gradient of the map's transition bands, d·ln(dpratio)/buffsizeh
+    /// over the boxes (0 without boxes): the relative change of the particle mass per parent
+    /// h across a band, up to the shape factor S'. The Eulerian scheme's stability in 3D
+    /// depends on it (docs/vr.md §7).
+    pub fn mass_gradient(&self) -> f64 {
+        self.boxes
+            .iter()
+            .map(|b| self.dim as f64 * b.ln_ratio.abs() / b.buffsizeh)
+            .fold(0.0, f64::max)
     }
 
     /// Largest h of the scene (= h0 when every box refines): the neighbour-search radius.
@@ -183,6 +197,7 @@ mod tests {
                 max: [20.0, 0.0, 15.0],
                 ln_ratio: 2f64.ln(),
                 band: 2.0 * 0.375,
+                buffsizeh: 2.0,
             }],
         }
     }

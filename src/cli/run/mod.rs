@@ -41,6 +41,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 /// `AppName` of the files this command writes.
+/// d·ln(dpratio)/buffsizeh above which `surge run` warns for the Eulerian scheme in 3D
+/// ([`crate::vr::map::ResolutionMap::mass_gradient`]): between the stable 0.69 (dpratio 2,
+/// buffsizeh 3) and the unstable 1.04 (buffsizeh 2) of the refined 3D basin (docs/vr.md §7),
+/// near the stable one, since nothing between them was measured.
+const EULERIAN_3D_MASS_GRADIENT: f64 = 0.75;
+
 pub fn app_name() -> String {
     format!(
         "surge v{} (DualSPHysics 5.4 compatible solver)",
@@ -123,11 +129,6 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
                 "KernelGradientCorrection=2 with VariableResolution=1 is experimental: stable in the refined still-water basin but 7.5% of rho0 g H off at its transition band (docs/vr.md §8.3); -kgc:1 is the tested coupling".into(),
             );
         }
-        if !c.data2d && scheme == crate::vr::scheme::VrScheme::Eulerian {
-            feature_warnings.push(
-                "VariableResolution=1 (Eulerian) in 3D is unstable in surge's tests: the refined 3D still basin reaches 19 m/s at the floor of its transition band after 2 s, driven by the mass following the map (docs/vr.md §7); -vr:lagrangian holds it".into(),
-            );
-        }
         if cfg.kgc != 0 && scheme == crate::vr::scheme::VrScheme::Lagrangian {
             feature_warnings.push(
                 "KernelGradientCorrection with VariableResolution=2 (Lagrangian) is untested: on the bundled VR piston tank -kgc:1 loses 11 fluid particles and overshoots the wave heights by up to 29% (docs/vr.md §9.3)".into(),
@@ -148,6 +149,19 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
     } else {
         None
     };
+    // The Eulerian scheme in 3D with a steep transition band (docs/vr.md §7): the refined 3D
+    // basin is unstable at d·ln(dpratio)/buffsizeh = 1.04 (dpratio 2, buffsizeh 2) and
+    // stable at 0.69 and 0.52 (buffsizeh 3 and 4), as the 2D basin at 0.69.
+    if let Some(v) = &vr_data
+        && !c.data2d
+        && cfg.variable_resolution == Some(crate::vr::scheme::VrScheme::Eulerian)
+        && v.map.mass_gradient() > EULERIAN_3D_MASS_GRADIENT
+    {
+        feature_warnings.push(format!(
+            "VariableResolution=1 (Eulerian) in 3D with a steep transition band (3 ln(dpratio)/buffsizeh = {:.2} > {EULERIAN_3D_MASS_GRADIENT}): unstable in surge's tests (the refined 3D still basin with buffsizeh 2 reaches 19 m/s at the floor of its band after 2 s, docs/vr.md §7); a wider band (buffsizeh >= 3 per factor 2 of dpratio) or -vr:lagrangian holds it",
+            v.map.mass_gradient()
+        ));
+    }
     // Gauges (formulation spec §11): parsed before any output exists, so a bad one fails early.
     let gauges_el = case
         .xml
