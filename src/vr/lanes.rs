@@ -24,9 +24,9 @@
 //!
 //! Not batched (the scalar loop stays): the KGC-corrected fluid particles (their pairs are
 //! kept for the coefficient sums).
-use super::solver::{symmetric_gradient, wendland_pair};
+use super::solver::{continuity_term, pair_kernel, pair_of};
 use crate::sph::cells::{CellGrid, CellRanges, for_neighbour_rows};
-use crate::sph::physics::{Artificial, Ddt, Pair, PairConsts, SERIES_BOUND, Viscosity, keep_if};
+use crate::sph::physics::{Artificial, Ddt, PairConsts, SERIES_BOUND, Viscosity, keep_if};
 
 /// Lanes per chunk: one AVX2 register of f32.
 pub(super) const L: usize = 8;
@@ -303,14 +303,8 @@ fn lane_geo<const MAP: bool, const TWO_D: bool>(
     let dx = [ch.dx[0][t], ch.dx[1][t], ch.dx[2][t]];
     let r2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
     let hb = 0.5 * (fi.h + ch.h[t]);
-    let r = r2.sqrt();
-    let (w, fac, dwdh) = wendland_pair(r, r2, hb, TWO_D);
-    let fr = if MAP {
-        let ghj = [ch.gh[0][t], ch.gh[1][t], ch.gh[2][t]];
-        symmetric_gradient(fac, dwdh, dx, fi.gh, ghj)
-    } else {
-        dx.map(|d| fac * d)
-    };
+    let ghj = [ch.gh[0][t], ch.gh[1][t], ch.gh[2][t]];
+    let (w, fac, dwdh, fr) = pair_kernel::<MAP>(dx, r2, hb, TWO_D, fi.gh, ghj);
     (dx, r2, hb, w, fac, dwdh, fr)
 }
 
@@ -341,39 +335,18 @@ fn fluid_lanes<D: Ddt, const MAP: bool, const TWO_D: bool, const SERIES: bool>(
             let (mj, rhoj) = (ch.mass[t], ch.rhop[t]);
             let vdot = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
             let vgm = ch.rate_m[t];
-            ar[t] += if MAP {
-                let vgh = fi.rate_h + ch.rate_h[t];
-                mj * (fac * vdot + 0.5 * dwdh * vgh) + vgm * w
-            } else {
-                mj * (fac * vdot)
-            };
+            let vgh = fi.rate_h + ch.rate_h[t];
+            ar[t] += continuity_term::<MAP>(mj, fac, vdot, dwdh, vgh, vgm, w);
             let inv_rho_j = ch.inv_rho[t];
             let rr = fi.inv_rho * inv_rho_j;
             let pfac = -mj * (fi.press + ch.press[t]) * rr;
             for a in 0..3 {
                 ace[a][t] += pfac * fr[a];
             }
-            let eta2 = 0.01 * hb * hb;
-            let inv_r2eta = 1.0 / (r2 + eta2);
             let bound_j = ch.bound[t];
-            let pc = PairConsts {
-                h: hb,
-                eta2,
-                ddt_d: 2.0 * hb * ddt_value * base.cs0,
-                ..*base
-            };
-            let pair = Pair {
-                dx,
-                r2,
-                fr,
-                dv,
-                dot: vdot,
-                rho_i: fi.rho,
-                rho_j: rhoj,
-                inv_rho_j,
-                inv_r2eta,
-                mass_j: mj,
-            };
+            let (pc, pair) = pair_of(
+                base, ddt_value, hb, dx, r2, fr, dv, vdot, fi.rho, rhoj, inv_rho_j, mj,
+            );
             let visco = if bound_j {
                 pc.visco_bound
             } else {
@@ -383,7 +356,7 @@ fn fluid_lanes<D: Ddt, const MAP: bool, const TWO_D: bool, const SERIES: bool>(
             for a in 0..3 {
                 ace[a][t] += av[a];
             }
-            vd[t] = vd[t].max(hb * vdot.abs() * inv_r2eta);
+            vd[t] = vd[t].max(hb * vdot.abs() * pair.inv_r2eta);
             if D::ENABLED {
                 any[t] |= bound_j;
                 let term = if SERIES || !D::POWF {
@@ -452,25 +425,11 @@ fn ddt_beyond_series<D: Ddt, const MAP: bool, const TWO_D: bool>(
                 vi[1] - ch.vel[1][t],
                 vi[2] - ch.vel[2][t],
             ];
-            let eta2 = 0.01 * hb * hb;
-            let pc = PairConsts {
-                h: hb,
-                eta2,
-                ddt_d: 2.0 * hb * ddt_value * base.cs0,
-                ..*base
-            };
-            let pair = Pair {
-                dx,
-                r2,
-                fr,
-                dv,
-                dot: dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2],
-                rho_i: fi.rho,
-                rho_j: ch.rhop[t],
-                inv_rho_j: ch.inv_rho[t],
-                inv_r2eta: 1.0 / (r2 + eta2),
-                mass_j: ch.mass[t],
-            };
+            let vdot = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
+            let (rhoj, inv_rho_j, mj) = (ch.rhop[t], ch.inv_rho[t], ch.mass[t]);
+            let (pc, pair) = pair_of(
+                base, ddt_value, hb, dx, r2, fr, dv, vdot, fi.rho, rhoj, inv_rho_j, mj,
+            );
             sum += ddt.term(&pc, &pair, dx[2]);
         }
     }
@@ -492,14 +451,9 @@ fn bound_lanes<const MAP: bool, const TWO_D: bool>(fi: &Focal, chunks: &[Chunk])
                 vi[1] - ch.vel[1][t],
                 vi[2] - ch.vel[2][t],
             ];
-            let mj = ch.mass[t];
             let vdot = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
-            ar[t] += if MAP {
-                let vgh = fi.rate_h + ch.rate_h[t];
-                mj * (fac * vdot + 0.5 * dwdh * vgh) + ch.rate_m[t] * w
-            } else {
-                mj * (fac * vdot)
-            };
+            let (vgh, vgm) = (fi.rate_h + ch.rate_h[t], ch.rate_m[t]);
+            ar[t] += continuity_term::<MAP>(ch.mass[t], fac, vdot, dwdh, vgh, vgm, w);
         }
     }
     hsum(ar)

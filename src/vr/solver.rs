@@ -499,9 +499,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                         };
                         if corrected && !MAP {
                             ar += mj * (dv[0] * gk[0] + dv[1] * gk[1] + dv[2] * gk[2]);
-                        } else if !MAP {
-                            ar += mj * (fac * vdot);
-                        } else if corrected {
+                        } else if corrected && MAP {
                             // §8: the divergence part v_ij·∇̄W_ij with Gᵠ_ij, the rest of the
                             // grad-h term (½∂W/∂h (v_i·∇h_i + v_j·∇h_j) − v_ij·¼∂W/∂h (∇h_i − ∇h_j))
                             // and S_CE as without KGC.
@@ -512,7 +510,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                                 + dv[2] * (ghi[2] - ghj[2]);
                             ar += mj * (vg + dwdh * (0.5 * vgh - 0.25 * vdh)) + vgm * w;
                         } else {
-                            ar += mj * (fac * vdot + 0.5 * dwdh * vgh) + vgm * w;
+                            ar += continuity_term::<MAP>(mj, fac, vdot, dwdh, vgh, vgm, w);
                         }
                         if !fluid_i {
                             return;
@@ -534,27 +532,21 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                                 ace[a] += pfac * gk[a];
                             }
                         }
-                        let eta2 = 0.01 * hb * hb;
-                        let inv_r2eta = 1.0 / (r2 + eta2);
                         let bound_j = j < npb;
-                        let pc = PairConsts {
-                            h: hb,
-                            eta2,
-                            ddt_d: 2.0 * hb * ph.ddt_value * ph.cs0,
-                            ..base
-                        };
-                        let pair = Pair {
+                        let (pc, pair) = pair_of(
+                            &base,
+                            ph.ddt_value,
+                            hb,
                             dx,
                             r2,
                             fr,
                             dv,
-                            dot: vdot,
-                            rho_i: rhoi,
-                            rho_j: rhoj,
+                            vdot,
+                            rhoi,
+                            rhoj,
                             inv_rho_j,
-                            inv_r2eta,
-                            mass_j: mj,
-                        };
+                            mj,
+                        );
                         let visco = if bound_j {
                             pc.visco_bound
                         } else {
@@ -564,7 +556,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                         for a in 0..3 {
                             ace[a] += av[a];
                         }
-                        visc_dt = visc_dt.max(hb * vdot.abs() * inv_r2eta);
+                        visc_dt = visc_dt.max(hb * vdot.abs() * pair.inv_r2eta);
                         if D::ENABLED {
                             if bound_j {
                                 near_bound = true;
@@ -675,13 +667,12 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
         if r2 >= 4.0 * hb * hb || r2 < 1e-18 {
             return None;
         }
-        let r = r2.sqrt();
-        let (w, fac, dwdh) = wendland_pair(r, r2, hb, self.phys.two_d);
-        let fr = if MAP {
-            symmetric_gradient(fac, dwdh, dx, self.grad_h[i], self.grad_h[j])
+        let (gi, gj) = if MAP {
+            (self.grad_h[i], self.grad_h[j])
         } else {
-            dx.map(|d| fac * d)
+            ([0.0; 3], [0.0; 3])
         };
+        let (w, fac, dwdh, fr) = pair_kernel::<MAP>(dx, r2, hb, self.phys.two_d, gi, gj);
         Some(VrPair {
             j: j as u32,
             dx,
@@ -986,6 +977,89 @@ pub(crate) fn wendland_pair(r: f32, r2: f32, hb: f32, two_d: bool) -> (f32, f32,
     let w = aw * (2.0 * q + 1.0) * wq2 * wq2;
     let fac = bw * wq2 * wq;
     (w, fac, -(dim * w + r2 * fac) * inv_h)
+}
+
+/// The kernel of a pair inside its support (docs/vr.md §2), as the scalar loop and the lanes
+/// of src/vr/lanes.rs evaluate it: (W, fac = (∂W/∂r)/r, ∂W/∂h at h̄_ij, ∇̄W_ij), the gradient
+/// with its grad-h part from ∇h_i, ∇h_j with `MAP`, else ∇W(r, h̄_ij) (the ∇h are not read).
+#[inline(always)]
+pub(crate) fn pair_kernel<const MAP: bool>(
+    dx: [f32; 3],
+    r2: f32,
+    hb: f32,
+    two_d: bool,
+    ghi: [f32; 3],
+    ghj: [f32; 3],
+) -> (f32, f32, f32, [f32; 3]) {
+    let (w, fac, dwdh) = wendland_pair(r2.sqrt(), r2, hb, two_d);
+    let fr = if MAP {
+        symmetric_gradient(fac, dwdh, dx, ghi, ghj)
+    } else {
+        dx.map(|d| fac * d)
+    };
+    (w, fac, dwdh, fr)
+}
+
+/// The continuity term of a pair (docs/vr.md §3.2): m_j fac v_ij·x_ij, and with `MAP` the
+/// grad-h term ½ m_j ∂W/∂h (v_i·∇h_i + v_j·∇h_j) (`vgh` is the sum of the rates) and S_CE
+/// (v_j·∇m_j) W_ij (`vgm`).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn continuity_term<const MAP: bool>(
+    mj: f32,
+    fac: f32,
+    vdot: f32,
+    dwdh: f32,
+    vgh: f32,
+    vgm: f32,
+    w: f32,
+) -> f32 {
+    if MAP {
+        mj * (fac * vdot + 0.5 * dwdh * vgh) + vgm * w
+    } else {
+        mj * (fac * vdot)
+    }
+}
+
+/// The pair constants at h̄_ij (`base`: those that do not depend on it) and the [`Pair`] that
+/// the artificial viscosity and density diffusion read (docs/vr.md §3.3: η² = 0.01 h̄²,
+/// D = 2h̄δc0).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(crate) fn pair_of(
+    base: &PairConsts,
+    ddt_value: f32,
+    hb: f32,
+    dx: [f32; 3],
+    r2: f32,
+    fr: [f32; 3],
+    dv: [f32; 3],
+    vdot: f32,
+    rho_i: f32,
+    rho_j: f32,
+    inv_rho_j: f32,
+    mass_j: f32,
+) -> (PairConsts, Pair) {
+    let eta2 = 0.01 * hb * hb;
+    let pc = PairConsts {
+        h: hb,
+        eta2,
+        ddt_d: 2.0 * hb * ddt_value * base.cs0,
+        ..*base
+    };
+    let pair = Pair {
+        dx,
+        r2,
+        fr,
+        dv,
+        dot: vdot,
+        rho_i,
+        rho_j,
+        inv_rho_j,
+        inv_r2eta: 1.0 / (r2 + eta2),
+        mass_j,
+    };
+    (pc, pair)
 }
 
 /// A VR run with its density-diffusion variant and kernel-gradient correction chosen once.
