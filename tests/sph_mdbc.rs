@@ -200,7 +200,7 @@ fn front(part: &Path, nbound: u64) -> (f64, usize) {
 
 /// The official mDBC example of the package, the dam break of
 /// ../shared/dsph_cases/vresolution/01_DamBreak2D (Boundary=2, SlipMode=1, GenCase normals
-/// from its shape file) without its `<vres>` (surge's VR integrator has DBC walls only), runs
+/// from its shape file) without its `<vres>` (with it: tests/vr_dambreak.rs), runs
 /// unchanged: `surge run` takes Boundary=2 from the XML (dp 0.025 m, to t = 0.6 s). Its front
 /// against the experiment of the same column, and against the same run with `-dbc`.
 #[test]

@@ -1,11 +1,12 @@
 //! The official VRes example (../shared/dsph_cases/vresolution/01_DamBreak2D) through the
 //! official script's steps with surge (docs/vr.md §6): GenCase writes its zones, `surge run …
-//! -vres -dbc` regenerates the `<vres>` of the kept casedef as one Eulerian case and runs it.
+//! -vres` regenerates the `<vres>` of the kept casedef as one Eulerian case and runs it.
 //! The surge front position follows the uniform run at the fine spacing. Coarse spacings for CI:
 //! dp 0.05 m (GenCase's zones need the box to be wider than its buffers, so 0.08 m is refused)
 //! with the refinement box (x 2.5-4.1 m, z < 0.6 m, dpratio 2) at 0.025 m, against a uniform run
-//! at 0.025 m. The case uses mDBC (Boundary=2), which surge's VR integrator does not have:
-//! both runs use DBC walls (`-dbc`; the uniform run with its mDBC is tests/sph_mdbc.rs).
+//! at 0.025 m. The case uses mDBC (Boundary=2, SlipMode 1, normals from its shape file): it
+//! runs so, unchanged (src/vr/mdbc.rs), and with DBC walls (`-dbc`), each against the uniform
+//! run with the same walls.
 mod common;
 
 use common::{output_text as text, path_str as s, surge_output as surge};
@@ -59,8 +60,21 @@ fn nbound(data: &Path) -> u64 {
     h.get_u64("CaseNp").unwrap() - h.get_u64("CaseNfluid").unwrap()
 }
 
+/// The official case as it is: mDBC walls in both runs.
 #[test]
 fn official_vres_dambreak_front_follows_the_uniform_fine_run() {
+    vres_dambreak(None);
+}
+
+/// The same with DBC walls (`-dbc`) in both runs.
+#[test]
+fn official_vres_dambreak_with_dbc_walls_follows_the_uniform_fine_run() {
+    vres_dambreak(Some("-dbc"));
+}
+
+/// The VRes dam break and the uniform fine run, both with the walls `walls` (None: the case's
+/// mDBC); their fronts compared.
+fn vres_dambreak(walls: Option<&str>) {
     let tmp = tempfile::tempdir().unwrap();
     let name = "CaseDambreak2DVRes";
     // 1. The official steps: GenCase (zones _vres00/_vres01), then the solver with -vres.
@@ -75,14 +89,21 @@ fn official_vres_dambreak_front_follows_the_uniform_fine_run() {
             "run",
             s(case),
             s(out),
-            "-dbc",
             "-tmax:0.6",
             "-tout:0.1",
             "-saveposdouble:1",
         ];
+        a.extend(walls);
         a.extend_from_slice(extra);
         let o = surge(&a);
         assert!(o.status.success(), "run {}: {}", case.display(), text(&o));
+        let runout = std::fs::read_to_string(out.join("Run.out")).unwrap();
+        let want = if walls.is_some() {
+            "Boundary=\"DBC\""
+        } else {
+            "Boundary=\"mDBC\""
+        };
+        assert!(runout.contains(want), "{}: {runout}", case.display());
     };
     run(&case, &out, &["-vres"]);
     let runout = std::fs::read_to_string(out.join("Run.out")).unwrap();
@@ -117,13 +138,70 @@ fn official_vres_dambreak_front_follows_the_uniform_fine_run() {
     eprintln!("largest front difference {worst:.3} m");
     // The front is the position of one particle: it moves in steps of about a spacing of the
     // resolution it is in, and the coarse start (dp 0.05 m) lags a fine column by up to a
-    // coarse spacing before the flow enters the refined box at x = 2.5 m. Two coarse
-    // spacings (0.1 m, 3% of the 3 m the front travels) bound that; a wrong mass or h across
-    // the band (e.g. the fine particles carrying coarse masses) changes the front speed by far
-    // more.
-    assert!(worst < 0.1, "front differs by {worst:.3} m");
+    // coarse spacing before the flow enters the refined box at x = 2.5 m (0.04 m at 0.4 s).
+    // The largest difference is at t = 0.5 s, as the thin front crosses the band into the
+    // box (the stiff case of docs/vr.md §7: it lags there, then leads by 0.085 m at 0.6 s):
+    // measured 0.098 m with DBC walls, 0.115 m with mDBC (0.074 m with DBC before the coarse
+    // walls got GenCase's five layers). Three coarse spacings (0.15 m, 5% of the 3 m the front
+    // travels) bound that; a wrong mass or h across the band (e.g. the fine particles
+    // carrying coarse masses) changes the front speed by far more.
+    assert!(worst < 0.15, "front differs by {worst:.3} m");
     assert!(
         fv.last().unwrap().1 > 2.5,
         "the front reached the refined box"
     );
+}
+
+/// mDBC in the variable-resolution integrator is the uniform solver's mDBC (src/vr/mdbc.rs):
+/// the official case with its refinement ratio set to 1 (so that every particle has the case's
+/// dp, mass and h) run with `-vres` follows the uniform run of the same case at dp 0.05 m, both
+/// with the case's mDBC walls. Measured: the fronts agree to 1 mm at every PART to 0.6 s. The
+/// tolerance 0.01 m is a fifth of a spacing: the two solvers sum their pairs in different
+/// orders, so their trajectories part by rounding; with DBC walls instead of mDBC the front
+/// differs by 0.04-0.075 m (0.5-0.6 s), with the VR walls' densities not extrapolated it would
+/// follow that.
+#[test]
+fn vres_mdbc_without_refinement_is_the_uniform_mdbc_run() {
+    let tmp = tempfile::tempdir().unwrap();
+    let name = "CaseDambreak2DVRes";
+    let xml = std::fs::read_to_string(def_dir().join(format!("{name}_Def.xml"))).unwrap();
+    assert!(xml.contains("<dpratio v=\"2\""));
+    let run = |dir: &str, xml: String, extra: &[&str]| -> Vec<(f64, f64)> {
+        let d = tmp.path().join(dir);
+        std::fs::create_dir_all(&d).unwrap();
+        let def = d.join(format!("{name}_Def.xml"));
+        std::fs::write(&def, xml).unwrap();
+        let case = d.join("case").join(name);
+        let o = surge(&["gencase", s(&def), s(&case), "-dp:0.05"]);
+        assert!(o.status.success(), "gencase {dir}: {}", text(&o));
+        let out = d.join("out");
+        let mut a = vec![
+            "run",
+            s(&case),
+            s(&out),
+            "-tmax:0.6",
+            "-tout:0.1",
+            "-saveposdouble:1",
+        ];
+        a.extend_from_slice(extra);
+        let o = surge(&a);
+        assert!(o.status.success(), "run {dir}: {}", text(&o));
+        let runout = std::fs::read_to_string(out.join("Run.out")).unwrap();
+        assert!(runout.contains("Boundary=\"mDBC\""), "{dir}: {runout}");
+        fronts(&out.join("data"), nbound(&out.join("data")), 0..=6)
+    };
+    let fv = run(
+        "vr",
+        xml.replace("<dpratio v=\"2\"", "<dpratio v=\"1\""),
+        &["-vres"],
+    );
+    let fu = run(
+        "uni",
+        xml.replace("<vres active=\"true\">", "<vres active=\"false\">"),
+        &[],
+    );
+    for ((t, xv), (_, xu)) in fv.iter().zip(&fu) {
+        eprintln!("t={t:.2}: front VR (dpratio 1) {xv:.4} m, uniform {xu:.4} m");
+        assert!((xv - xu).abs() < 0.01, "t={t}: {xv} vs {xu}");
+    }
 }

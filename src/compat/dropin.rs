@@ -405,15 +405,7 @@ fn run_one(env: &Env, s: &Script, real: &[String]) -> Result<DropinRow> {
     let def = dst.join(s.def);
     let xml = std::fs::read_to_string(&def).map_err(|e| Error::io(&def, e))?;
     let xml = set_attr(&xml, "definition", "dp", &s.dp.to_string())?;
-    let mut xml = set_parameter(&xml, "TimeMax", &s.tmax.to_string())?;
-    if xml.contains(r#"key="Boundary" value="2""#) {
-        // The one official mDBC script runs the VRes dam break, and surge's VR integrator has
-        // DBC walls only: the copy runs with DBC walls (said in the report's changes). The
-        // uniform solver has mDBC (src/sph/mdbc.rs).
-        xml = set_parameter(&xml, "Boundary", "1")?;
-        row.changes
-            .push_str(", Boundary 2 (mDBC, not in surge's VR) set to 1 (DBC)");
-    }
+    let xml = set_parameter(&xml, "TimeMax", &s.tmax.to_string())?;
     crate::io::atomic::write_atomic(&def, xml.as_bytes())?;
     row.tools = tools_called(&text);
     row.missing = row

@@ -355,7 +355,7 @@ pub fn accuracy_cases() -> Vec<AccuracyCase> {
             threshold_reason: "the DBC basin's bound; measured 2.2% at dp 0.5 (tests/sph_mdbc.rs; DBC 2.8%), the probes high by 0.1% under the surface to 2.2% at z = 2 m (docs/mdbc.md 3)",
             needs: "mDBC (Boundary=2)",
             vr_source: None,
-            // surge's VR integrator has DBC walls only (docs/mdbc.md 7).
+            // VR with mDBC runs (docs/vr.md 3.7) but is not measured in this case's rows yet.
             only_options: &["baseline", "kgc1", "kgc2"],
             on_request: false,
         },

@@ -160,8 +160,9 @@ pub fn stability_cases() -> Vec<StabilityCase> {
             what: "official variable-resolution 2D dam break with the refinement ratio raised to 4",
             shared: Some("dsph_cases/vresolution/01_DamBreak2D/CaseDambreak2DVRes_Def.xml"),
             attrs: &[("dpratio", "v", "4")],
-            // surge's Eulerian scheme: one generated case (VariableResolution=1) on DBC walls
-            // (the official case asks for mDBC, which the VR integrator does not have).
+            // surge's Eulerian scheme: one generated case (VariableResolution=1) on DBC walls,
+            // as this tier has measured it since before the VR integrator had mDBC (the
+            // official case's Boundary=2 runs in tests/vr_dambreak.rs and the drop-in tier).
             params: &[
                 ("VariableResolution", "1"),
                 ("Boundary", "1"),

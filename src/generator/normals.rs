@@ -129,6 +129,16 @@ pub fn find_geometry<'a>(def: &NormalsDef, files: &'a [ShapeFile]) -> Result<&'a
 
 /// Normals of the boundary particles `bound` (see the module comment).
 pub fn compute(shapes: &ShapeFile, bound: &[P3], maxdist: f64) -> Vec<[f32; 3]> {
+    compute_each(shapes, bound, |_| maxdist)
+}
+
+/// [`compute`] with the maximum orthogonal distance `maxdist(i)` of each particle: distanceh
+/// times its own h, where h varies (the variable-resolution generation, src/vr/generate.rs).
+pub fn compute_each(
+    shapes: &ShapeFile,
+    bound: &[P3],
+    maxdist: impl Fn(usize) -> f64,
+) -> Vec<[f32; 3]> {
     let polys: Vec<Poly> = shapes
         .polys
         .iter()
@@ -136,7 +146,9 @@ pub fn compute(shapes: &ShapeFile, bound: &[P3], maxdist: f64) -> Vec<[f32; 3]> 
         .collect();
     bound
         .iter()
-        .map(|&p| {
+        .enumerate()
+        .map(|(i, &p)| {
+            let maxdist = maxdist(i);
             let mut best: Option<(f64, P3)> = None;
             for poly in &polys {
                 if poly.plane_distance(p) > maxdist {

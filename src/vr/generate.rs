@@ -87,17 +87,6 @@ pub fn generate_eulerian(case: &CaseDef) -> Result<VrCase> {
             case.path.display()
         ))
     })?;
-    // <normals> only serve mDBC; with DBC walls (Boundary=1, e.g. `-dbc`) they are unused.
-    if let Some(n) = case
-        .normals
-        .as_ref()
-        .filter(|_| case.parameters.boundary == 2)
-    {
-        return Err(Error::case(
-            &n.loc,
-            "<normals> (mDBC) with the Eulerian variable-resolution generation is not supported by surge",
-        ));
-    }
     if !case.floating_mkbounds.is_empty() {
         return Err(Error::Generation(
             "floating bodies with the Eulerian variable-resolution generation are not supported by surge".into(),
@@ -239,6 +228,24 @@ pub fn generate_eulerian(case: &CaseDef) -> Result<VrCase> {
         }
     }
     let mass: Vec<f32> = mass.into_iter().map(|m| m as f32).collect();
+    // mDBC normals (`<normals>` with Boundary=2, src/vr/mdbc.rs): GenCase's rule at each
+    // wall particle's own h (the maximum orthogonal distance distanceh·h_i), as each zone of
+    // a DualSPHysics VRes case gets them at its own dp. With DBC walls they are not needed.
+    let bound_nor = match case
+        .normals
+        .as_ref()
+        .filter(|_| case.parameters.boundary == 2)
+    {
+        Some(nd) => {
+            let f = crate::generator::normals::find_geometry(nd, &cand.shapes)?;
+            Some(crate::generator::normals::compute_each(
+                f,
+                &kept[..fluid_begin],
+                |i| nd.distanceh * hvar[i] as f64,
+            ))
+        }
+        None => None,
+    };
     let generated = Generated {
         lattice: cand.lattice.clone(),
         blocks,
@@ -252,7 +259,7 @@ pub fn generate_eulerian(case: &CaseDef) -> Result<VrCase> {
         floatings: Vec::new(),
         warnings,
         shapes: cand.shapes.clone(),
-        bound_nor: None,
+        bound_nor,
     };
     Ok(VrCase {
         generated,

@@ -8,6 +8,7 @@
 //! * [`relax`]: the packing of the transition band that puts its particles in equilibrium.
 //! * [`solver`]: the integrator (grad-h kernel term, mass sources, DBC, Symplectic).
 //! * `lanes`: the solver's pair loop in 8-wide lanes (as the uniform solver's).
+//! * [`mdbc`]: mDBC wall densities (`Boundary=2`) with each particle's mass and h.
 //! * [`stepper`]: the integrator behind the `sph::Stepper` interface that `surge run` drives.
 //! * [`load`]: the map and masses of a case loaded by `surge run` (Case.bi4 or a restart PART).
 //! * [`zones`]: a GenCase multi-zone VRes case turned into one Eulerian case (`-vres`).
@@ -15,6 +16,7 @@ pub mod generate;
 mod lanes;
 pub mod load;
 pub mod map;
+pub mod mdbc;
 pub mod relax;
 pub mod scheme;
 pub mod solver;

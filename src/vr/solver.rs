@@ -1,5 +1,5 @@
 //! The Eulerian variable-resolution integrator (docs/vr.md §2-3): per-particle mass and h from
-//! the resolution map, the grad-h kernel term, the mass sources S_CE and S_ME, DBC walls,
+//! the resolution map, the grad-h kernel term, the mass sources S_CE and S_ME, DBC or mDBC walls,
 //! Symplectic time stepping (formulation spec §9.4) with the dt rule of §9.2 at the smallest h.
 //!
 //! It reuses the solver core: the Wendland kernel (`sph::kernel`'s constants, evaluated per pair
@@ -10,10 +10,10 @@
 //! particle class; selecting it is a run-time choice made once (`VariableResolution=1`), so
 //! uniform runs pay nothing.
 //!
-//! Supported: 2D and 3D, Wendland, artificial viscosity, DensityDT 0-3, fixed and moving
-//! boundaries (`<motion>` and wave paddles through [`crate::motion::MotionDriver`], as the
+//! Supported: 2D and 3D, Wendland, artificial viscosity, DensityDT 0-3, DBC or mDBC walls
+//! (SlipMode 1, [`super::mdbc`]), fixed and moving boundaries (`<motion>` and wave paddles through [`crate::motion::MotionDriver`], as the
 //! uniform solver moves them), damping zones, and the kernel-gradient correction of order 1
-//! and 2 (`-kgc:1|2`, DBC walls) on the fluid's pressure gradient and velocity divergence
+//! and 2 (`-kgc:1|2`) on the fluid's pressure gradient and velocity divergence
 //! (docs/vr.md §8; a type parameter `C: Correction` as in the uniform solver, so a run
 //! without it compiles to the uncorrected loop). Anything else is refused by
 //! [`check_options`] with the option named.
@@ -65,7 +65,7 @@ struct Rates {
     kgc_next: Vec<Coeffs32>,
 }
 
-/// One Eulerian VR simulation (boundaries first, then fluid; the particle store of the
+/// One VR simulation (boundaries first, then fluid; the particle store of the
 /// uniform solver, `sph::particles`, plus the per-particle mass, h and their gradients).
 pub struct VrSim<D: Ddt, C: Correction = NoKgc> {
     /// Positions, velocities, densities (and the Symplectic state at n in `*_m1`).
@@ -114,6 +114,9 @@ pub struct VrSim<D: Ddt, C: Correction = NoKgc> {
     /// has it, unless `SURGE_PAIR_PATH` asks for the scalar loop or the baseline lanes
     /// (tests and benchmarks only, as for the uniform solver).
     pair_path: PairPath,
+    /// mDBC walls (`Boundary=2`, src/vr/mdbc.rs): None with DBC, which then pays one test per
+    /// step.
+    pub(super) mdbc: Option<Box<crate::sph::sim::mdbc::Mdbc>>,
 }
 
 /// One pair of the force loop (kept between the loops of a corrected particle).
@@ -229,6 +232,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             kgc_lag: Vec::new(),
             scheme,
             pair_path: crate::sph::sim::pair_path_from_env(),
+            mdbc: None,
         };
         s.update_resolution(0..np);
         for i in 0..np {
@@ -765,6 +769,8 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
         let rho0 = self.phys.rhop0;
         let npb = self.p.npb;
         let np = self.p.len();
+        // mDBC's boundary densities at n (SlipMode 1: not again before the corrector).
+        self.mdbc_correction();
         self.p.pos_m1.copy_from_slice(&self.p.pos);
         self.p.vel_m1.copy_from_slice(&self.p.vel);
         self.p.rhop_m1.copy_from_slice(&self.p.rhop);
@@ -833,6 +839,10 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
         }
         if let Some(m) = self.motion.as_deref_mut() {
             m.apply(&mut self.p, self.time, dt);
+            // A rotating body turns its mDBC ghost vectors with it (as the uniform solver).
+            if let Some(b) = self.mdbc.as_deref_mut() {
+                m.rotate_normals(&self.p, &mut b.ghost);
+            }
         }
         self.time += dt;
         self.step += 1;
@@ -1138,12 +1148,6 @@ pub fn check_options(cfg: &RunConfig, p: &Parameters) -> Result<()> {
             cfg.shifting
         ));
     }
-    if p.boundary != 1 {
-        return bad(format!(
-            "Boundary={} (mDBC) is not supported: the VR integrator has DBC walls only (run with -dbc)",
-            p.boundary
-        ));
-    }
     if cfg.kgc_walls {
         return bad(
             "KgcWalls=1 (Neumann-by-Dirichlet walls, -kgcwalls:1) is not supported with variable resolution: -kgc:1|2 runs with DBC walls (-kgcwalls:0)"
@@ -1164,7 +1168,18 @@ impl VrRun {
     /// domain unbounded, no density limits.
     pub fn new(case: &crate::case::CaseDef, v: &super::generate::VrCase) -> Result<VrRun> {
         let (st, cfg) = Self::start(case, v)?;
-        Self::build(st, &cfg)
+        let mut run = Self::build(st, &cfg)?;
+        if cfg.mdbc {
+            let nor = v.generated.bound_nor.as_deref().ok_or_else(|| {
+                Error::Usage(format!(
+                    "{}: Boundary=2 (mDBC) needs <normals> in the case",
+                    case.path.display()
+                ))
+            })?;
+            let ghost = crate::sph::sim::mdbc::ghost_vectors(nor);
+            each!(&mut run, s => s.set_mdbc(ghost));
+        }
+        Ok(run)
     }
 
     /// The start of [`VrRun::new`] and its run options.

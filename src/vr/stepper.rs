@@ -56,6 +56,13 @@ impl Stepper for VrRun {
     ) {
         each!(self, s => s.set_specials(motion, damping))
     }
+    fn set_mdbc(&mut self, ghost: Vec<[f32; 3]>) -> Result<()> {
+        each!(self, s => s.set_mdbc(ghost));
+        Ok(())
+    }
+    fn mdbc_ghosts(&self) -> Option<&[[f32; 3]]> {
+        each!(self, s => s.mdbc_ghosts())
+    }
     fn set_kgc_slip(&mut self, slip: Vec<bool>) {
         // KgcWalls=1 (and so KgcSlipMkBound) is refused for VR cases (vr::solver::check_options).
         debug_assert!(slip.iter().all(|s| !s));

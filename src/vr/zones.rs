@@ -11,7 +11,8 @@ use std::path::Path;
 
 /// When `<casepath>.xml` is missing and `<casepath>_vres00.xml` exists, writes the Eulerian case
 /// `<casepath>.xml/.bi4` and returns a Run.out note; `Ok(None)` otherwise. `dbc`: the run uses
-/// DBC walls (`-dbc`), so `<normals>` of an mDBC case are not needed.
+/// DBC walls (`-dbc`): the case is generated with Boundary=1, without the mDBC normals that
+/// an mDBC case (Boundary=2 with `<normals>`) otherwise gets (src/vr/mdbc.rs).
 pub fn from_gencase_zones(casepath: &Path, dbc: bool, date: &str) -> Result<Option<String>> {
     let (dir, name, xml, _) = case_paths(casepath);
     if xml.exists() {
@@ -46,12 +47,6 @@ pub fn from_gencase_zones(casepath: &Path, dbc: bool, date: &str) -> Result<Opti
     if case.vres.is_none() {
         return Err(Error::Usage(format!(
             "-vres: {} has no active <casedef><vres>",
-            zone0.display()
-        )));
-    }
-    if case.parameters.boundary == 2 && !dbc {
-        return Err(Error::Usage(format!(
-            "-vres: {} uses Boundary=2 (mDBC), which surge's Eulerian scheme does not support: add -dbc to run it with DBC walls",
             zone0.display()
         )));
     }

@@ -137,21 +137,39 @@ pub fn draw(el: &Element, ctx: &mut DrawCtx) -> Result<()> {
             "<drawbox><layers> with boxfill solid is not supported (layers copy the drawn faces; use a face list such as bottom|left|right)",
         ));
     };
-    let dp = ctx.grid.lat.dp;
-    for v in layers {
+    let dp = ctx.eval.value("#Dp").unwrap_or(ctx.grid.lat.dp);
+    for off in layer_offsets(&layers, dp, ctx.grid.lat.dp) {
         let (mut a, mut b) = (lo, hi);
         for (f, &(_, axis, upper)) in FACES.iter().enumerate() {
             if faces[f] {
                 if upper {
-                    b[axis] += v * dp;
+                    b[axis] += off;
                 } else {
-                    a[axis] -= v * dp;
+                    a[axis] -= off;
                 }
             }
         }
         draw_box(ctx, fillspec, a, b)?;
     }
     Ok(())
+}
+
+/// The offsets (m) of the layers `vdp` (in units of the case's `dp`) on a lattice of spacing
+/// `lat_dp`. With lat_dp = dp (every uniform case) they are v·dp. The variable-resolution
+/// generation (src/vr/generate.rs) draws on the finest lattice, lat_dp = dp/2ᵏ, and thins it
+/// by the resolution map: there the layers are v·dp of the case's Dp (where GenCase's coarse
+/// zone has them; v·lat_dp would fall between the nodes, half-node ties), and when they are
+/// consecutive (steps of 1, as the official cases' 0.5, 1.5, … 4.5) the slab between the first
+/// and the last is filled at lat_dp, so that the thinning leaves the coarse zone's layers in
+/// the coarse region and rows of the fine spacing, as deep, in the refined one.
+fn layer_offsets(vdp: &[f64], dp: f64, lat_dp: f64) -> Vec<f64> {
+    let consecutive = vdp.windows(2).all(|w| ((w[1] - w[0]) - 1.0).abs() < 1e-9);
+    if lat_dp >= dp * (1.0 - 1e-9) || !consecutive || vdp.is_empty() {
+        return vdp.iter().map(|v| v * dp).collect();
+    }
+    let (first, last) = (vdp[0] * dp, vdp[vdp.len() - 1] * dp);
+    let n = ((last - first) / lat_dp).round() as usize;
+    (0..=n).map(|k| first + k as f64 * lat_dp).collect()
 }
 
 /// Draws the box (lo, hi) with the given fill in the current mode.

@@ -1,0 +1,215 @@
+//! mDBC walls for the variable-resolution integrator (`Boundary=2`, SlipMode 1; docs/vr.md
+//! §3.7): the boundary densities of src/sph/mdbc.rs with each particle's own mass and h.
+//!
+//! Before every step (before the Symplectic predictor, as the uniform solver does for
+//! SlipMode 1), each boundary particle b with a ghost vector n_b (Case.bi4's `BoundNor`,
+//! computed by the VR generation at each wall particle's own h, doubled at start) takes the
+//! density of the first-order (Liu and Liu) corrected interpolation of the fluid around its
+//! ghost node r_g = r_b + n_b, extrapolated back to r_b:
+//!
+//!   A = Σ_j V_j [ W_gj,  W_gj dx_j ;  ∇W_gj,  ∇W_gj ⊗ dx_j ],   s = Σ_j m_j [ W_gj ;  ∇W_gj ]
+//!   A u = s,   u = (ρ_g, −∇ρ_g),   ρ_b = ρ_g + ∇ρ_g · (r_b − r_g)
+//!
+//! over the fluid particles j within 2h_b of r_g, with W_gj = W(|r_g − r_j|, h_b) (the
+//! Wendland kernel at the wall particle's h: the ghost node is a point of that particle's
+//! resolution), V_j = m_j/ρ_j and m_j each fluid particle's mass. The system is exact for a
+//! density linear in space whatever the weights, so unequal masses and volumes across a
+//! transition band do not bias it (test below). Where |det A| < 10⁻³ (one-sided support) the
+//! Shepard value Σ m_j W_gj / Σ V_j W_gj is used, with no fluid at all ρ0 — the rules and the
+//! sums of `sph::mdbc` ([`GhostSums`]), shared, not copied.
+//!
+//! A run without mDBC does not have the pass (`VrSim::mdbc` is None): one test per step.
+use super::solver::{VrSim, wendland_pair};
+use crate::kgc::correction::Correction;
+use crate::sph::cells::CellList;
+use crate::sph::physics::Ddt;
+use crate::sph::sim::mdbc::{GhostSums, Mdbc};
+use rayon::prelude::*;
+
+impl<D: Ddt, C: Correction> VrSim<D, C> {
+    /// Switches mDBC on with the ghost vectors `ghost` by Idp (the Case.bi4 normals doubled,
+    /// or a restart's `PartExtra` normals as they are).
+    pub fn set_mdbc(&mut self, ghost: Vec<[f32; 3]>) {
+        self.mdbc = Some(Box::new(Mdbc { ghost }));
+    }
+
+    /// The ghost vectors by Idp (None without mDBC).
+    pub fn mdbc_ghosts(&self) -> Option<&[[f32; 3]]> {
+        self.mdbc.as_deref().map(|m| m.ghost.as_slice())
+    }
+
+    /// Sets the density of every boundary particle with a ghost vector from its ghost node
+    /// (module doc).
+    pub(super) fn mdbc_correction(&mut self) {
+        let Some(m) = self.mdbc.as_deref() else {
+            return;
+        };
+        let npb = self.p.npb;
+        let two_d = self.phys.two_d;
+        let rho0 = self.phys.rhop0 as f64;
+        let fluid = &self.p.pos[npb..];
+        // Cells of the largest support, so that the ghost node's 2h_b is within one cell.
+        let cells = CellList::new(fluid, 2.0 * self.map.h_max(), two_d);
+        let new: Vec<Option<f32>> = (0..npb)
+            .into_par_iter()
+            .with_min_len(64)
+            .map(|b| {
+                let n = *m.ghost.get(self.p.idp[b] as usize)?;
+                if n == [0.0; 3] {
+                    return None;
+                }
+                let pb = self.p.pos[b];
+                let g = [0, 1, 2].map(|a| pb[a] + n[a] as f64);
+                let sums = if two_d {
+                    self.ghost_sums::<true>(&cells, g, self.h[b])
+                } else {
+                    self.ghost_sums::<false>(&cells, g, self.h[b])
+                };
+                let d = n.map(|x| -(x as f64));
+                Some(sums.density(two_d, d, rho0).0 as f32)
+            })
+            .collect();
+        for (b, v) in new.into_iter().enumerate() {
+            if let Some(rho) = v {
+                self.p.rhop[b] = rho;
+            }
+        }
+    }
+
+    /// The sums of the fluid particles within 2`h` of the ghost node `g` (`cells`: the fluid
+    /// positions from index npb).
+    fn ghost_sums<const TWO_D: bool>(&self, cells: &CellList, g: [f64; 3], h: f32) -> GhostSums {
+        let npb = self.p.npb;
+        let four_h2 = 4.0 * (h as f64) * (h as f64);
+        let mut sums = GhostSums::default();
+        cells.around(g, |k| {
+            let j = npb + k;
+            let q = self.p.pos[j];
+            let dx = [0, 1, 2].map(|a| g[a] - q[a]);
+            let r2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
+            if r2 >= four_h2 {
+                return;
+            }
+            let (w, fac, _) = wendland_pair(r2.sqrt() as f32, r2 as f32, h, TWO_D);
+            let mass = self.mass[j] as f64;
+            sums.add::<TWO_D>(w as f64, fac as f64, dx, mass, mass / self.p.rhop[j] as f64);
+        });
+        sums
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sph::particles::{FIXED, FLUID, Particles};
+    use crate::vr::map::ResolutionMap;
+    use crate::vr::scheme::VrScheme;
+    use crate::vr::solver::{VrPhysics, VrStart};
+
+    /// The ghost-node extrapolation is exact for a density linear in space on a fluid whose
+    /// spacing, mass and h change across a band (2D and 3D): the first-order consistency of the
+    /// corrected interpolation holds for any weights, so unequal volumes m_j/ρ_j do not bias
+    /// it. A wall particle under a fluid half space that is fine (dp 0.05) left of x = 0 and
+    /// coarse (0.1) right of it, with masses ρ0 dp^dim; the wall particle at x = 0 takes h
+    /// 0.09. Tolerance 1e-5 relative: the positions and densities are the solver's f32/f64,
+    /// the kernel f32; the solve itself is exact to rounding (src/sph/mdbc.rs's 1e-9 test is on
+    /// f64 densities).
+    #[test]
+    fn ghost_density_is_exact_for_a_linear_field_across_a_band() {
+        for two_d in [true, false] {
+            let rho = |q: [f64; 3]| 1000.0 + 4.0 * q[0] - 2.0 * q[1] - 30.0 * q[2];
+            let mut pos = vec![[0.0, 0.0, -0.025]];
+            let mut mass = vec![0.1f32];
+            let dim = if two_d { 2 } else { 3 };
+            for (x0, x1, dp) in [(-0.6, 0.0, 0.05), (0.0, 0.6, 0.1)] {
+                let nx = ((x1 - x0) / dp) as i64;
+                let ny = if two_d { 1 } else { (0.8 / dp) as i64 };
+                for ix in 0..nx {
+                    for iy in 0..ny {
+                        for iz in 0..(0.5 / dp) as i64 {
+                            let y = if two_d {
+                                0.0
+                            } else {
+                                -0.4 + (iy as f64 + 0.5) * dp
+                            };
+                            pos.push([x0 + (ix as f64 + 0.5) * dp, y, (iz as f64 + 0.5) * dp]);
+                            mass.push((1000.0 * f64::powi(dp, dim)) as f32);
+                        }
+                    }
+                }
+            }
+            let np = pos.len();
+            // h: the wall particle's 0.09, the fluid's by its spacing (the Lagrangian scheme
+            // keeps the Hvar given).
+            let hvar: Vec<f32> = (0..np)
+                .map(|j| match j {
+                    0 => 0.09,
+                    _ if pos[j][0] < 0.0 => 0.05,
+                    _ => 0.1,
+                })
+                .collect();
+            let rhop: Vec<f32> = pos.iter().map(|&q| rho(q) as f32).collect();
+            let mut kind = vec![FLUID; np];
+            kind[0] = FIXED;
+            let p = Particles {
+                idp: (0..np as u32).collect(),
+                kind,
+                pos: pos.clone(),
+                vel: vec![[0.0; 3]; np],
+                rhop,
+                npb: 1,
+                ..Default::default()
+            };
+            let map = ResolutionMap {
+                dp0: 0.1,
+                h_over_dp: 1.0,
+                rhop0: 1000.0,
+                dim: dim as u32,
+                boxes: Vec::new(),
+            };
+            let params = crate::case::parameters::Parameters {
+                time_max: Some(1.0),
+                time_out: Some(1.0),
+                visco: Some(0.0),
+                ..Default::default()
+            };
+            let cfg = crate::sph::config::RunConfig::from_parameters(&params, 0.2).unwrap();
+            let phys = VrPhysics::new(&cfg, two_d, 1e5, 7.0, 1000.0, [0.0, 0.0, -9.81], 0.2);
+            let st = VrStart {
+                particles: p,
+                mass: mass.clone(),
+                hvar: Some(hvar),
+                map,
+                phys,
+                domain: ([f64::NEG_INFINITY; 3], [f64::INFINITY; 3]),
+                rhop_out: None,
+                time: 0.0,
+                dt_ini: None,
+                dt_min: 0.0,
+                coef_dt_min: 0.05,
+                scheme: VrScheme::Lagrangian,
+            };
+            let mut sim: VrSim<crate::sph::physics::NoDdt> =
+                VrSim::new(st, crate::sph::physics::NoDdt).unwrap();
+            // Ghost node 0.05 above the wall particle: the normal of a wall 0.025 below the
+            // surface, doubled.
+            sim.set_mdbc(
+                std::iter::once([0.0, 0.0, 0.05])
+                    .chain(std::iter::repeat_n([0.0; 3], np - 1))
+                    .collect(),
+            );
+            sim.mdbc_correction();
+            let exact = rho(pos[0]);
+            let got = sim.p.rhop[0] as f64;
+            assert!(
+                (got - exact).abs() < 1e-5 * exact,
+                "two_d {two_d}: {got} vs {exact}"
+            );
+            // A wall particle without a ghost vector keeps its density.
+            sim.p.rhop[0] = 1234.0;
+            sim.set_mdbc(vec![[0.0; 3]; np]);
+            sim.mdbc_correction();
+            assert_eq!(sim.p.rhop[0], 1234.0);
+        }
+    }
+}
