@@ -141,7 +141,7 @@ fn vres_dambreak(walls: Option<&str>) {
     // coarse spacing before the flow enters the refined box at x = 2.5 m (0.04 m at 0.4 s).
     // The largest difference is at t = 0.5 s, as the thin front crosses the band into the
     // box (the stiff case of docs/vr.md §7: it lags there, then leads by 0.085 m at 0.6 s):
-    // measured 0.098 m with DBC walls, 0.115 m with mDBC (0.074 m with DBC before the coarse
+    // measured 0.098 m with DBC walls, 0.112 m with mDBC (0.074 m with DBC before the coarse
     // walls got GenCase's five layers). Three coarse spacings (0.15 m, 5% of the 3 m the front
     // travels) bound that; a wrong mass or h across the band (e.g. the fine particles
     // carrying coarse masses) changes the front speed by far more.

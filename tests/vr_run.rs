@@ -199,63 +199,34 @@ struct Basin {
     two_d: bool,
     /// y of the pressure sections (the middle of the tank in 3D).
     y: f64,
-    /// Bound of the band particles' mean x displacement (m; see its assertion).
-    drift_bound: f64,
 }
 
 const BASIN_2D: Basin = Basin {
     stem: "StillWaterVR2D",
     two_d: true,
     y: 0.0,
-    drift_bound: 0.2,
 };
 
 const BASIN_3D: Basin = Basin {
     stem: "StillWaterVR3D",
     two_d: false,
     y: 4.0,
-    drift_bound: 0.2,
 };
 
 const BASIN_2D_MDBC: Basin = Basin {
     stem: "StillWaterVR2D_mDBC",
     two_d: true,
     y: 0.0,
-    // The refined part of this layout starts one fine spacing (0.5 m) off the floor and the
-    // right wall, not half of one (xml_cases/StillWaterVR2D_mDBC_Def.xml): 0.25 m of void
-    // along 10 m of floor and 15 m of wall, 6.25 m² that the water settles into. Coming
-    // through the band's 15 m section, that volume moves the band particles by up to
-    // 6.25/15 = 0.42 m towards the refined part (measured 0.257 m, the refined water itself
-    // 0.050 m); the bound is that, 0.45 m. A systematic force across the band over 4 s still
-    // moves them by metres.
-    drift_bound: 0.45,
 };
 
 /// The refined basin with mDBC walls (xml_cases/StillWaterVR2D_mDBC_Def.xml: Boundary=2 from
-/// the XML, normals at each wall particle's h; src/vr/mdbc.rs) under the Eulerian scheme, with
-/// the DBC basin's bounds, plus what mDBC changes (as tests/sph_mdbc.rs measures the uniform
-/// mDBC basin): the floor's first wall row takes the fluid's hydrostatic pressure extrapolated
-/// to its depth, under the coarse and under the refined water, and the fluid stays against the
-/// floor.
+/// the XML, normals at each wall particle's h and level, docs/vr.md §3.7; src/vr/mdbc.rs)
+/// under the Eulerian scheme, with the DBC basin's bounds, plus what mDBC changes (as
+/// tests/sph_mdbc.rs measures the uniform mDBC basin): the floor's first wall row takes the
+/// fluid's hydrostatic pressure extrapolated to its depth, under the coarse and under the
+/// refined water, and the fluid stays against the floor.
 #[test]
 fn refined_basin_with_mdbc_walls_is_hydrostatic() {
-    mdbc_basin(false);
-}
-
-/// The same run's floor under the refined water. **Fails** (docs/vr.md §3.7): its first wall
-/// row measures +164% of ρ0 g H. The single lattice of the Eulerian generation puts the first
-/// fine fluid row one fine spacing above the floor, not half of one; the water settles into
-/// that void, its lowest row (z 0.5 → 0.235 m) is compressed (1013.6 against 1006.3 kg/m³ one
-/// row up) and the linear extrapolation carries that gradient 1 m down to the wall row.
-#[test]
-#[ignore = "fails: the refined part's wall layout under mDBC (docs/vr.md §3.7)"]
-fn refined_basin_with_mdbc_walls_under_the_refined_water() {
-    mdbc_basin(true);
-}
-
-/// [`refined_basin_with_mdbc_walls_is_hydrostatic`]'s run and its floor measures, under the
-/// coarse (`refined_floor` false) or the refined water.
-fn mdbc_basin(refined_floor: bool) {
     let tmp = basin_run(&BASIN_2D_MDBC, &[], "Eulerian");
     let out = tmp.path().join("out");
     let runout = std::fs::read_to_string(out.join("Run.out")).unwrap();
@@ -274,29 +245,24 @@ fn mdbc_basin(refined_floor: bool) {
     };
     let press = |r: f32| b * ((r as f64 / rho0).powi(7) - 1.0);
     // Coarse (dp 1) floor under 5 <= x <= 15, refined (dp 0.5) under 22 <= x <= 28: the first
-    // wall row is at z = -0.5 in both (the coarse row dp/2 below the surface, the fine one
-    // a fine spacing), and so is the first fluid row above it at t = 0 (0.5 m: dp/2 and one
-    // fine spacing). Measured under the coarse water: +2.43% of rho0 g H, lowest fluid z
-    // 0.474 m.
-    let parts: &[(f64, f64, &str)] = if refined_floor {
-        &[(22.0, 28.0, "refined")]
-    } else {
-        &[(5.0, 15.0, "coarse")]
-    };
-    let mut wall = [(0.0f64, 0usize); 1];
-    let mut lowest = [f64::INFINITY; 1];
+    // wall row is dp/2 below the surface in the coarse part (z = -0.5) and on it in the
+    // refined one (z = 0, the fine level's mDBC surface half a fine spacing above); the first
+    // fluid row is at z = 0.5 in both.
+    let parts = [(5.0, 15.0, -0.5, "coarse"), (22.0, 28.0, 0.0, "refined")];
+    let mut wall = [(0.0f64, 0usize); 2];
+    let mut lowest = [f64::INFINITY; 2];
     // The wall row's pressure is a density the run sets at the start of each step and then
     // updates by continuity (clamped at rho0) through the step; the PART shows the clamped
     // update, as in the uniform mDBC test.
     for k in 40..=80 {
         let p = read_part(&out.join(format!("data/Part_{k:04}.bi4")));
-        for (n, &(x0, x1, _)) in parts.iter().enumerate() {
+        for (n, &(x0, x1, zw, _)) in parts.iter().enumerate() {
             for i in 0..p.idp.len() {
                 let q = p.pos[i];
                 if !(x0..=x1).contains(&q[0]) {
                     continue;
                 }
-                if i < npb && (q[2] + 0.5).abs() < 1e-6 {
+                if i < npb && (q[2] - zw).abs() < 1e-6 {
                     let exact = rho0 * g * (depth - q[2]);
                     wall[n].0 += (press(p.rhop[i]) - exact) / (rho0 * g * depth);
                     wall[n].1 += 1;
@@ -306,27 +272,28 @@ fn mdbc_basin(refined_floor: bool) {
             }
         }
     }
-    for (n, &(_, _, name)) in parts.iter().enumerate() {
+    for (n, &(_, _, zw, name)) in parts.iter().enumerate() {
         let mean = wall[n].0 / wall[n].1 as f64;
         eprintln!(
             "{name} floor: first wall row pressure error {mean:+.4} of rho0 g H ({} samples), lowest fluid z {:.3} m",
             wall[n].1, lowest[n]
         );
-        assert!(wall[n].1 > 0, "{name}: no wall row at z = -0.5");
-        // The uniform mDBC basin measures +2.87% here (tests/sph_mdbc.rs, bound 4%, at dp
-        // 0.5); this basin is twice as coarse, so the 6% of the sections above. A wall that
-        // kept DBC's density (clamped at rho0, or its own continuity) or took rho0 (a ghost
-        // node without fluid) would be far off: -100% for rho0.
+        assert!(wall[n].1 > 0, "{name}: no wall row at z = {zw}");
+        // Measured +1.93% (coarse) and +1.91% (refined); the uniform mDBC basin +2.87%
+        // (tests/sph_mdbc.rs, bound 4%, at dp 0.5); this basin is twice as coarse, so the 6%
+        // of the sections above. A wall that took rho0 (a ghost node without fluid) would be
+        // -100% off. Before the refined level had its own mDBC surface (its fluid generated a
+        // fine spacing off the drawn surface, a void the water settled into and was compressed
+        // in) the refined floor's first row measured +164%.
         assert!(
             mean.abs() < 0.06,
             "{name}: wall row pressure error {mean:+.4}"
         );
-        // mDBC holds the fluid at its initial dp/2 from the surface (0.5 m); DBC keeps it
-        // about one spacing further off. 0.2 m either way is the uniform test's 0.1 dp
-        // excursion at this coarser dp, doubled. (Under the refined water the fluid settles
-        // into the void below its first row, to 0.217 m: also inside.)
+        // mDBC holds the fluid at its initial row, z = 0.5 m (measured 0.489 / 0.498 m); DBC
+        // keeps it about one spacing further off. 0.2 m either way is the uniform test's
+        // 0.1 dp excursion at this coarser dp, doubled.
         assert!(
-            lowest[n] < 0.7 && lowest[n] > 0.2,
+            lowest[n] < 0.7 && lowest[n] > 0.3,
             "{name}: lowest fluid z {:.3} m",
             lowest[n]
         );
@@ -439,7 +406,6 @@ fn basin_run(bs: &Basin, extra: &[&str], scheme: &str) -> tempfile::TempDir {
     let (i0, i1) = (index(&first), index(&last));
     let fluid_ids: Vec<u32> = first.idp[npb..].to_vec();
     let (mut dsum, mut nband, mut dmax) = (0.0f64, 0usize, 0.0f64);
-    let (mut fsum, mut nfine) = (0.0f64, 0usize);
     let (mut m0, mut m1) = (0.0f64, 0.0f64);
     let cased = CaseDef::load(&def_of(bs.stem), &LoadOptions { dp: Some(1.0) }).unwrap();
     let map = surge::vr::generate::generate_eulerian(&cased).unwrap().map;
@@ -453,10 +419,6 @@ fn basin_run(bs: &Basin, extra: &[&str], scheme: &str) -> tempfile::TempDir {
         if (16.0..21.0).contains(&p0[0]) {
             dsum += d[0];
             nband += 1;
-        }
-        if p0[0] > 21.0 {
-            fsum += d[0];
-            nfine += 1;
         }
         m0 += first.mass[a] as f64;
         m1 += last.mass[b] as f64;
@@ -474,11 +436,10 @@ fn basin_run(bs: &Basin, extra: &[&str], scheme: &str) -> tempfile::TempDir {
         bound += c * gm * dist;
     }
     let drift = dsum / nband as f64;
-    let fine_shift = fsum / nfine as f64;
     let dm = (m1 - m0) / m0;
     let bound = 2.0 * bound / m0;
     eprintln!(
-        "{} particles ({nf} fluid); worst pressure error coarse/transition/fine {:.4}/{:.4}/{:.4} of rho0 g H; band drift {drift:.4} m ({nband} particles; the fluid from x > 21 m {fine_shift:.4} m); max displacement {dmax:.4} m; largest fluid speed over 2-4 s {vmax:.3} m/s; fluid mass change {dm:.2e} (bound {bound:.2e})",
+        "{} particles ({nf} fluid); worst pressure error coarse/transition/fine {:.4}/{:.4}/{:.4} of rho0 g H; band drift {drift:.4} m ({nband} particles); max displacement {dmax:.4} m; largest fluid speed over 2-4 s {vmax:.3} m/s; fluid mass change {dm:.2e} (bound {bound:.2e})",
         npb + nf,
         worst[0],
         worst[1],
@@ -512,7 +473,7 @@ fn basin_run(bs: &Basin, extra: &[&str], scheme: &str) -> tempfile::TempDir {
     // from its generated lattice, and the band's share of that settling is of this size (the dp
     // 0.5 acceptance run: 0.0285 m). A systematic force across the band acting for 4 s moves them
     // by metres.
-    assert!(drift.abs() < bs.drift_bound, "band drift {drift} m");
+    assert!(drift.abs() < 0.2, "band drift {drift} m");
     // Fluid mass: in the Eulerian scheme it changes only by particles moving through the map;
     // in the Lagrangian one it is a sum of the same values in the same order.
     if lagrangian {

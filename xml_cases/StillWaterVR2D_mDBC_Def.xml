@@ -5,10 +5,10 @@
      x = 0, 30 and z = 0, normals from their shapes) with the right part x >= 20 m refined by
      dpratio 2 as in StillWaterVR2D_Def.xml. The particles lie on one lattice of the fine
      spacing offset by the coarse dp/2 from the walls: the coarse fluid and wall rows are the
-     mDBC layout of the uniform case (dp/2 off the surfaces); in the refined part the first
-     fine row is one fine spacing off the surfaces (the fluid box starts at Dp/4, so that no
-     fine node on a surface is fluid), and the wall layers are the fine rows of the same
-     depth. Default dp 0.25 m; tests use -dp:1 (fine 0.5 m). -->
+     mDBC layout of the uniform case (dp/2 off the surfaces); in the refined part the wall
+     rows start on the surfaces and the fluid one fine spacing inside, with the mDBC surface
+     half a fine spacing inside the drawn one (docs/vr.md 3.7). Default dp 0.25 m; tests use
+     -dp:1 (fine 0.5 m). -->
 <case>
     <casedef>
         <constantsdef>
@@ -48,10 +48,10 @@
                     <runlist name="GeometryForNormals" />
                     <setdrawmode mode="full" />
                     <setmkfluid mk="0" />
-                    <drawbox comment="the nodes from dp/2 (coarse) or one fine dp (refined) off the walls; the top row at 15 - dp/2: the free surface at z = 15">
+                    <drawbox comment="the top lattice row at 15 - dp/2: the free surface at z = 15">
                         <boxfill>solid</boxfill>
-                        <point x="#Dp/4" y="-1" z="#Dp/4" />
-                        <size x="#30-Dp/2" y="2" z="#15-Dp/2-Dp/4" />
+                        <point x="0" y="-1" z="0" />
+                        <size x="30" y="2" z="#15-Dp/2" />
                     </drawbox>
                     <setmkbound mk="0" />
                     <drawbox>

@@ -203,6 +203,7 @@ impl<'a> Interpreter<'a> {
                     state: &self.state,
                     eval: &self.eval,
                     case_dir: self.case.dir(),
+                    mdbc: self.case.parameters.boundary == 2,
                 };
                 if !draw_primitive(el, &mut ctx)? {
                     return Err(Error::case(

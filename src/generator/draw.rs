@@ -99,6 +99,9 @@ pub struct DrawCtx<'a> {
     pub eval: &'a Eval,
     /// Folder of the case definition (data files such as STL are relative to it).
     pub case_dir: &'a Path,
+    /// The case has mDBC walls (`Boundary=2`): the variable-resolution generation then starts
+    /// the wall layers of the refined levels on the surface (shapes/boxes.rs `layer_offsets`).
+    pub mdbc: bool,
 }
 
 #[cfg(test)]

@@ -127,6 +127,19 @@ pub fn find_geometry<'a>(def: &NormalsDef, files: &'a [ShapeFile]) -> Result<&'a
     })
 }
 
+/// Distance from `p` to the nearest point of the shapes (infinite without shapes).
+pub fn surface_distance(shapes: &ShapeFile, p: P3) -> f64 {
+    shapes
+        .polys
+        .iter()
+        .filter_map(|ids| Poly::new(ids.iter().map(|&i| shapes.points[i as usize]).collect()))
+        .map(|poly| {
+            let d = sub(poly.nearest(p), p);
+            dot(d, d).sqrt()
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
 /// Normals of the boundary particles `bound` (see the module comment).
 pub fn compute(shapes: &ShapeFile, bound: &[P3], maxdist: f64) -> Vec<[f32; 3]> {
     compute_each(shapes, bound, |_| maxdist)

@@ -98,7 +98,10 @@ pub fn generate_eulerian(case: &CaseDef) -> Result<VrCase> {
     let map = ResolutionMap::from_vres(vres, d.dp, h0, case.constants.rhop0, two_d);
     let dp_min = map.h_min() / map.h_over_dp;
     let cand_dp = dp_min;
-    let cand_case = CaseDef::load_with_lattice_dp(&case.path, d.dp, cand_dp)?;
+    let mut cand_case = CaseDef::load_with_lattice_dp(&case.path, d.dp, cand_dp)?;
+    // The walls as this run has them (`-vres -dbc` sets Boundary=1 on `case` only): mDBC's
+    // layers start on the surface in the refined levels (src/generator/shapes/boxes.rs).
+    cand_case.parameters.boundary = case.parameters.boundary;
     let cand = generate_zone(&cand_case, &ZoneSpec::default())?;
 
     // Ordered dithering of the finest lattice (module comment).
@@ -238,11 +241,11 @@ pub fn generate_eulerian(case: &CaseDef) -> Result<VrCase> {
     {
         Some(nd) => {
             let f = crate::generator::normals::find_geometry(nd, &cand.shapes)?;
-            Some(crate::generator::normals::compute_each(
-                f,
-                &kept[..fluid_begin],
-                |i| nd.distanceh * hvar[i] as f64,
-            ))
+            let mut nor = crate::generator::normals::compute_each(f, &kept[..fluid_begin], |i| {
+                nd.distanceh * hvar[i] as f64
+            });
+            shift_normals_to_level(&mut nor, &kept[..fluid_begin], f, &map, dp_min, two_d);
+            Some(nor)
         }
         None => None,
     };
@@ -269,6 +272,63 @@ pub fn generate_eulerian(case: &CaseDef) -> Result<VrCase> {
         relaxed,
         scheme,
     })
+}
+
+/// mDBC's wall surface of each resolution level (docs/vr.md §3.7). The lattice has the coarse
+/// nodes dp0/2 off the wall surfaces (the mDBC layout), so the refined level's nodes lie at
+/// multiples of its dp from them, one on the surface: its wall particles there (the layers'
+/// slab starts at the surface, src/generator/shapes/boxes.rs) and its first fluid row one dp
+/// inside. Its mDBC surface is then half its dp inside the drawn one, midway between the two,
+/// where the volumes of the two rows meet. So each wall particle's normal is lengthened by
+/// δ = (dp0 − dp(x))/2 (0 in the coarse region, dp_f/2 in the refined one, smooth across the
+/// band), and a particle on the drawn surface, whose normal is zero, gets δ along the mean
+/// direction of the normals of the wall particles next to it (within 1.5 finest spacings).
+fn shift_normals_to_level(
+    nor: &mut [[f32; 3]],
+    bound: &[[f64; 3]],
+    shapes: &crate::generator::shapes_out::ShapeFile,
+    map: &ResolutionMap,
+    dp_min: f64,
+    two_d: bool,
+) {
+    let unit = |v: [f64; 3]| {
+        let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        (l > 0.0).then(|| v.map(|c| c / l))
+    };
+    let orig: Vec<[f64; 3]> = nor.iter().map(|v| v.map(|c| c as f64)).collect();
+    let cells = crate::sph::cells::CellList::new(bound, 1.5 * dp_min, two_d);
+    for (i, n) in nor.iter_mut().enumerate() {
+        let delta = 0.5 * (map.dp0 - map.at(bound[i]).dp);
+        if delta <= 1e-9 * map.dp0 {
+            continue;
+        }
+        let dir = match unit(orig[i]) {
+            Some(u) => u,
+            None => {
+                if crate::generator::normals::surface_distance(shapes, bound[i]) > 1e-6 * dp_min {
+                    // Beyond the normals' reach (distanceh·h): it stays without one.
+                    continue;
+                }
+                let mut sum = [0.0f64; 3];
+                cells.around(bound[i], |j| {
+                    let d = [0, 1, 2].map(|a| bound[j][a] - bound[i][a]);
+                    let r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+                    if j != i
+                        && r2 <= (1.5 * dp_min).powi(2)
+                        && let Some(u) = unit(orig[j])
+                    {
+                        (0..3).for_each(|a| sum[a] += u[a]);
+                    }
+                });
+                match unit(sum) {
+                    Some(u) => u,
+                    None => continue,
+                }
+            }
+        };
+        let len = (0..3).map(|a| orig[i][a] * dir[a]).sum::<f64>() + delta;
+        *n = dir.map(|c| (c * len) as f32);
+    }
 }
 
 /// Lattice sum Γ = Σ_k W(|k|, h/dp) of a uniform lattice (dp = 1): the same for every level.

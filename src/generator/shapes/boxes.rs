@@ -138,7 +138,7 @@ pub fn draw(el: &Element, ctx: &mut DrawCtx) -> Result<()> {
         ));
     };
     let dp = ctx.eval.value("#Dp").unwrap_or(ctx.grid.lat.dp);
-    for off in layer_offsets(&layers, dp, ctx.grid.lat.dp) {
+    for off in layer_offsets(&layers, dp, ctx.grid.lat.dp, ctx.mdbc) {
         let (mut a, mut b) = (lo, hi);
         for (f, &(_, axis, upper)) in FACES.iter().enumerate() {
             if faces[f] {
@@ -160,14 +160,24 @@ pub fn draw(el: &Element, ctx: &mut DrawCtx) -> Result<()> {
 /// by the resolution map: there the layers are v·dp of the case's Dp (where GenCase's coarse
 /// zone has them; v·lat_dp would fall between the nodes, half-node ties), and when they are
 /// consecutive (steps of 1, as the official cases' 0.5, 1.5, … 4.5) the slab between the first
-/// and the last is filled at lat_dp, so that the thinning leaves the coarse zone's layers in
-/// the coarse region and rows of the fine spacing, as deep, in the refined one.
-fn layer_offsets(vdp: &[f64], dp: f64, lat_dp: f64) -> Vec<f64> {
+/// (the surface, for a first layer at 0.5 with `mdbc` walls) and the last is filled at lat_dp, so that the
+/// thinning leaves the coarse zone's layers in the coarse region and rows of the fine spacing,
+/// as deep, in the refined one.
+fn layer_offsets(vdp: &[f64], dp: f64, lat_dp: f64, mdbc: bool) -> Vec<f64> {
     let consecutive = vdp.windows(2).all(|w| ((w[1] - w[0]) - 1.0).abs() < 1e-9);
     if lat_dp >= dp * (1.0 - 1e-9) || !consecutive || vdp.is_empty() {
         return vdp.iter().map(|v| v * dp).collect();
     }
-    let (first, last) = (vdp[0] * dp, vdp[vdp.len() - 1] * dp);
+    // From the surface with mDBC walls when the first layer is half a Dp out (the mDBC
+    // layout: the coarse nodes are dp/2 off the surface, so the surface nodes belong to the
+    // refined levels only, whose wall surface for mDBC is half their spacing inside,
+    // src/vr/generate.rs `shift_normals_to_level`).
+    let first = if mdbc && (vdp[0] - 0.5).abs() < 1e-9 {
+        0.0
+    } else {
+        vdp[0] * dp
+    };
+    let last = vdp[vdp.len() - 1] * dp;
     let n = ((last - first) / lat_dp).round() as usize;
     (0..=n).map(|k| first + k as f64 * lat_dp).collect()
 }

@@ -338,6 +338,7 @@ pub(crate) mod tests {
             state: &state,
             eval: &eval,
             case_dir: std::path::Path::new("."),
+            mdbc: false,
         };
         f(&el, &mut ctx)?;
         Ok(grid)

@@ -276,6 +276,7 @@ mod tests {
             state: &state,
             eval: &eval,
             case_dir: dir,
+            mdbc: false,
         };
         draw(&el, &mut ctx)?;
         Ok(grid)
@@ -330,6 +331,7 @@ mod tests {
             state: &state,
             eval: &eval,
             case_dir: dir.path(),
+            mdbc: false,
         };
         draw(&el, &mut ctx).unwrap();
         let centre = grid.nearest(state.apply([0.5; 3])).unwrap();
