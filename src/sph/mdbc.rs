@@ -181,18 +181,17 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
         let per = Periodicity::new(self.cfg.periodic, self.cfg.periodic_cross);
         let (lo, hi) = (self.map_min, self.map_max);
         let (k, grid, cells) = (&self.kernel, &self.grid, &self.fluid_cells);
-        let (pos, rhop, idp) = (&self.p.pos, &self.p.rhop, &self.p.idp);
-        let ghost = &m.ghost;
-        let new: Vec<Option<f32>> = (0..npb)
-            .into_par_iter()
-            .with_min_len(64)
-            .map(|b| {
-                let n = *ghost.get(idp[b] as usize)?;
-                if n == [0.0; 3] {
-                    return None;
-                }
-                let pb = pos[b];
-                let g = per.wrap([0, 1, 2].map(|a| pb[a] + n[a] as f64), lo, hi);
+        let p = &mut self.p;
+        set_wall_densities(
+            &mut p.rhop,
+            npb,
+            &p.idp,
+            &p.pos,
+            &m.ghost,
+            two_d,
+            rho0,
+            |g| per.wrap(g, lo, hi),
+            |rhop, pos, _b, g| {
                 let walk = FluidAround {
                     k,
                     grid,
@@ -202,19 +201,51 @@ impl<K: Kernel, V: Viscosity, D: Ddt, const SHIFT: bool, C: Correction> Sim<K, V
                     four_h2,
                     mass,
                 };
-                let sums = if two_d {
+                if two_d {
                     walk.sums::<true>(g)
                 } else {
                     walk.sums::<false>(g)
-                };
-                let d = n.map(|x| -(x as f64));
-                Some(sums.density(two_d, d, rho0).0 as f32)
-            })
-            .collect();
-        for (b, v) in new.into_iter().enumerate() {
-            if let Some(rho) = v {
-                self.p.rhop[b] = rho;
+                }
+            },
+        );
+    }
+}
+
+/// Sets the density of every wall particle b < `npb` with a non-zero ghost vector (`ghost`,
+/// by Idp) from its ghost node (module doc): `node` maps r_b + n_b to the node (across a
+/// periodic end, say), `sums(rhop, pos, b, g)` gathers the fluid around it, and the node's
+/// density extrapolated back to r_b replaces ρ_b; the others keep theirs. The walk of the
+/// uniform solver (here) and of the VR one (src/vr/mdbc.rs, each particle's mass and h).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn set_wall_densities(
+    rhop: &mut [f32],
+    npb: usize,
+    idp: &[u32],
+    pos: &[[f64; 3]],
+    ghost: &[[f32; 3]],
+    two_d: bool,
+    rho0: f64,
+    node: impl Fn([f64; 3]) -> [f64; 3] + Sync,
+    sums: impl Fn(&[f32], &[[f64; 3]], usize, [f64; 3]) -> GhostSums + Sync,
+) {
+    let read: &[f32] = rhop;
+    let new: Vec<Option<f32>> = (0..npb)
+        .into_par_iter()
+        .with_min_len(64)
+        .map(|b| {
+            let n = *ghost.get(idp[b] as usize)?;
+            if n == [0.0; 3] {
+                return None;
             }
+            let pb = pos[b];
+            let g = node([0, 1, 2].map(|a| pb[a] + n[a] as f64));
+            let d = n.map(|x| -(x as f64));
+            Some(sums(read, pos, b, g).density(two_d, d, rho0).0 as f32)
+        })
+        .collect();
+    for (b, v) in new.into_iter().enumerate() {
+        if let Some(r) = v {
+            rhop[b] = r;
         }
     }
 }

@@ -23,8 +23,7 @@ use super::solver::{VrSim, wendland_pair};
 use crate::kgc::correction::Correction;
 use crate::sph::cells::CellList;
 use crate::sph::physics::Ddt;
-use crate::sph::sim::mdbc::{GhostSums, Mdbc};
-use rayon::prelude::*;
+use crate::sph::sim::mdbc::{GhostSums, Mdbc, set_wall_densities};
 
 impl<D: Ddt, C: Correction> VrSim<D, C> {
     /// Switches mDBC on with the ghost vectors `ghost` by Idp (the Case.bi4 normals doubled,
@@ -50,41 +49,52 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
         let fluid = &self.p.pos[npb..];
         // Cells of the largest support, so that the ghost node's 2h_b is within one cell.
         let cells = CellList::new(fluid, 2.0 * self.map.h_max(), two_d);
-        let new: Vec<Option<f32>> = (0..npb)
-            .into_par_iter()
-            .with_min_len(64)
-            .map(|b| {
-                let n = *m.ghost.get(self.p.idp[b] as usize)?;
-                if n == [0.0; 3] {
-                    return None;
-                }
-                let pb = self.p.pos[b];
-                let g = [0, 1, 2].map(|a| pb[a] + n[a] as f64);
-                let sums = if two_d {
-                    self.ghost_sums::<true>(&cells, g, self.h[b])
-                } else {
-                    self.ghost_sums::<false>(&cells, g, self.h[b])
+        let (h, mass) = (&self.h, &self.mass);
+        set_wall_densities(
+            &mut self.p.rhop,
+            npb,
+            &self.p.idp,
+            &self.p.pos,
+            &m.ghost,
+            two_d,
+            rho0,
+            |g| g,
+            |rhop, pos, b, g| {
+                let walk = FluidAround {
+                    cells: &cells,
+                    pos,
+                    rhop,
+                    mass,
+                    npb,
                 };
-                let d = n.map(|x| -(x as f64));
-                Some(sums.density(two_d, d, rho0).0 as f32)
-            })
-            .collect();
-        for (b, v) in new.into_iter().enumerate() {
-            if let Some(rho) = v {
-                self.p.rhop[b] = rho;
-            }
-        }
+                if two_d {
+                    walk.sums::<true>(g, h[b])
+                } else {
+                    walk.sums::<false>(g, h[b])
+                }
+            },
+        );
     }
+}
 
-    /// The sums of the fluid particles within 2`h` of the ghost node `g` (`cells`: the fluid
-    /// positions from index npb).
-    fn ghost_sums<const TWO_D: bool>(&self, cells: &CellList, g: [f64; 3], h: f32) -> GhostSums {
-        let npb = self.p.npb;
+/// What the walk over the fluid around a ghost node reads (`cells`: the fluid positions from
+/// index npb).
+struct FluidAround<'a> {
+    cells: &'a CellList,
+    pos: &'a [[f64; 3]],
+    rhop: &'a [f32],
+    mass: &'a [f32],
+    npb: usize,
+}
+
+impl FluidAround<'_> {
+    /// The sums of the fluid particles within 2`h` of the ghost node `g`, W at `h`.
+    fn sums<const TWO_D: bool>(&self, g: [f64; 3], h: f32) -> GhostSums {
         let four_h2 = 4.0 * (h as f64) * (h as f64);
         let mut sums = GhostSums::default();
-        cells.around(g, |k| {
-            let j = npb + k;
-            let q = self.p.pos[j];
+        self.cells.around(g, |k| {
+            let j = self.npb + k;
+            let q = self.pos[j];
             let dx = [0, 1, 2].map(|a| g[a] - q[a]);
             let r2 = dx[0] * dx[0] + dx[1] * dx[1] + dx[2] * dx[2];
             if r2 >= four_h2 {
@@ -92,7 +102,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             }
             let (w, fac, _) = wendland_pair(r2.sqrt() as f32, r2 as f32, h, TWO_D);
             let mass = self.mass[j] as f64;
-            sums.add::<TWO_D>(w as f64, fac as f64, dx, mass, mass / self.p.rhop[j] as f64);
+            sums.add::<TWO_D>(w as f64, fac as f64, dx, mass, mass / self.rhop[j] as f64);
         });
         sums
     }
