@@ -205,3 +205,76 @@ fn vres_mdbc_without_refinement_is_the_uniform_mdbc_run() {
         assert!((xv - xu).abs() < 0.01, "t={t}: {xv} vs {xu}");
     }
 }
+
+/// `-vres -mdbc` on a definition whose XML says Boundary=1 (the official case with its
+/// Boundary edited, its `<normals>` kept) generates the mDBC case: the same particles and the
+/// same normals, bit for bit, as `-vres` on the official Boundary=2, and Run.out says mDBC.
+/// Without `<normals>` it stops, naming the element and `-dbc`.
+#[test]
+fn vres_mdbc_on_a_dbc_definition_generates_the_normals() {
+    let tmp = tempfile::tempdir().unwrap();
+    let name = "CaseDambreak2DVRes";
+    let official = std::fs::read_to_string(def_dir().join(format!("{name}_Def.xml"))).unwrap();
+    let (b2, b1) = (
+        r#"<parameter key="Boundary" value="2""#,
+        r#"<parameter key="Boundary" value="1""#,
+    );
+    assert!(official.contains(b2));
+    let mut cases = Vec::new();
+    for (k, (xml, extra)) in [
+        (official.clone(), None),
+        (official.replace(b2, b1), Some("-mdbc")),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let dir = tmp.path().join(format!("c{k}"));
+        std::fs::create_dir_all(&dir).unwrap();
+        let def = dir.join(format!("{name}_Def.xml"));
+        std::fs::write(&def, xml).unwrap();
+        let case = dir.join(name);
+        let o = surge(&["gencase", s(&def), s(&case), "-dp:0.05"]);
+        assert!(o.status.success(), "gencase: {}", text(&o));
+        let out = dir.join("out");
+        let mut a = vec!["run", s(&case), s(&out), "-vres", "-nsteps:2", "-sv:none"];
+        a.extend(extra);
+        let o = surge(&a);
+        assert!(o.status.success(), "run {extra:?}: {}", text(&o));
+        let runout = std::fs::read_to_string(out.join("Run.out")).unwrap();
+        assert!(runout.contains("Boundary=\"mDBC\""), "{extra:?}: {runout}");
+        cases.push(surge::io::case_bi4::CaseBi4::read(&case.with_extension("bi4")).unwrap());
+    }
+    let (a, b) = (&cases[0], &cases[1]);
+    assert_eq!(a.pos, b.pos, "positions");
+    let nor = b
+        .bound_nor
+        .as_ref()
+        .expect("-vres -mdbc: BoundNor in Case.bi4");
+    assert_eq!(a.bound_nor.as_ref(), Some(nor), "normals");
+    assert!(
+        nor.iter().filter(|n| n.iter().any(|&c| c != 0.0)).count() > nor.len() / 2,
+        "most wall particles have a normal"
+    );
+    // No <normals>: a clear stop.
+    let dir = tmp.path().join("nonormals");
+    std::fs::create_dir_all(&dir).unwrap();
+    let def = dir.join(format!("{name}_Def.xml"));
+    let xml = official
+        .replace(b2, b1)
+        .replace(r#"<normals active="true">"#, r#"<normals active="false">"#);
+    std::fs::write(&def, xml).unwrap();
+    let case = dir.join(name);
+    let o = surge(&["gencase", s(&def), s(&case), "-dp:0.05"]);
+    assert!(o.status.success(), "gencase: {}", text(&o));
+    let o = surge(&[
+        "run",
+        s(&case),
+        s(&dir.join("out")),
+        "-vres",
+        "-mdbc",
+        "-nsteps:1",
+    ]);
+    let t = text(&o);
+    assert!(!o.status.success(), "{t}");
+    assert!(t.contains("<normals>") && t.contains("-dbc"), "{t}");
+}

@@ -243,20 +243,15 @@ fn isolated_particles_with_vr_kgc_fall_freely() {
             npb,
             ..Default::default()
         };
-        let st = VrStart {
+        let st = VrStart::unbounded(
             particles,
             mass,
-            hvar: None,
-            map: v.map.clone(),
-            phys: VrPhysics::new(&cfg, true, c.b, c.gamma, c.rhop0, c.gravity, c.cflnumber),
-            domain: ([f64::NEG_INFINITY; 3], [f64::INFINITY; 3]),
-            rhop_out: None,
-            time: 0.0,
-            dt_ini: None,
-            dt_min: 0.0,
-            coef_dt_min: case.parameters.coef_dt_min,
-            scheme: surge::vr::scheme::VrScheme::Eulerian,
-        };
+            None,
+            v.map.clone(),
+            VrPhysics::new(&cfg, true, c.b, c.gamma, c.rhop0, c.gravity, c.cflnumber),
+            case.parameters.coef_dt_min,
+            surge::vr::scheme::VrScheme::Eulerian,
+        );
         let mut sim = VrRun::build(st, &cfg).unwrap();
         while sim.state().time < 0.4 {
             sim.advance().unwrap_or_else(|e| panic!("kgc {kgc}: {e}"));

@@ -142,11 +142,12 @@ fn refined_basin_3d_runs_with_the_lagrangian_scheme() {
 }
 
 /// `surge run` of the Eulerian scheme in 3D with a steep transition band (the 3D basin with
-/// buffsizeh 2, unstable, docs/vr.md §7) says so in Run.out and points to a wider band or the
-/// Lagrangian scheme; the bundled 3D basin (buffsizeh 3), the steep one under the Lagrangian
-/// scheme and a 2D Eulerian run do not.
+/// buffsizeh 2, unstable, docs/vr.md §7), or in 2D with a narrow one (the 2D basin with
+/// buffsizeh 1, bursts), says so in Run.out and points to a wider band or the Lagrangian
+/// scheme; the bundled 3D basin (buffsizeh 3), the steep one under the Lagrangian scheme and the
+/// bundled 2D basin (buffsizeh 2) do not.
 #[test]
-fn eulerian_3d_run_with_a_steep_band_warns() {
+fn eulerian_run_with_a_steep_band_warns() {
     let tmp = tempfile::tempdir().unwrap();
     let case3 = gencase_of(tmp.path(), "StillWaterVR3D", "1");
     let def = std::fs::read_to_string(def_of("StillWaterVR3D")).unwrap();
@@ -161,12 +162,26 @@ fn eulerian_3d_run_with_a_steep_band_warns() {
     let o = surge(&["gencase", s(&steep_def), s(&steep), "-dp:1"]);
     assert!(o.status.success(), "gencase failed: {}", text(&o));
     let case2 = gencase(tmp.path(), "1");
-    let warning = "VariableResolution=1 (Eulerian) in 3D with a steep transition band";
+    let def2 = std::fs::read_to_string(def_of("StillWaterVR2D")).unwrap();
+    assert!(def2.contains(r#"<buffsizeh v="2" />"#));
+    let narrow_def = tmp.path().join("Narrow_Def.xml");
+    std::fs::write(
+        &narrow_def,
+        def2.replace(r#"<buffsizeh v="2" />"#, r#"<buffsizeh v="1" />"#),
+    )
+    .unwrap();
+    let narrow = tmp.path().join("case").join("Narrow");
+    let o = surge(&["gencase", s(&narrow_def), s(&narrow), "-dp:1"]);
+    assert!(o.status.success(), "gencase failed: {}", text(&o));
+    let warning3 = "VariableResolution=1 (Eulerian) in 3D with a steep transition band";
+    let warning2 = "VariableResolution=1 (Eulerian) in 2D with a narrow transition band";
     for (k, (case, extra, warns)) in [
-        (&steep, None, true),
-        (&steep, Some("-vr:lagrangian"), false),
-        (&case3, None, false),
-        (&case2, None, false),
+        (&steep, None, Some(warning3)),
+        (&steep, Some("-vr:lagrangian"), None),
+        (&case3, None, None),
+        (&case2, None, None),
+        (&narrow, None, Some(warning2)),
+        (&narrow, Some("-vr:lagrangian"), None),
     ]
     .into_iter()
     .enumerate()
@@ -177,10 +192,13 @@ fn eulerian_3d_run_with_a_steep_band_warns() {
         let o = surge(&args);
         assert!(o.status.success(), "run failed: {}", text(&o));
         let runout = std::fs::read_to_string(out.join("Run.out")).unwrap();
+        let found = [warning3, warning2]
+            .into_iter()
+            .find(|w| runout.contains(w));
         assert_eq!(
-            runout.contains(warning),
+            found,
             warns,
-            "{} {extra:?}: warning expected {warns}",
+            "{} {extra:?}: warning expected {warns:?}",
             case.display()
         );
     }
@@ -227,10 +245,41 @@ const BASIN_2D_MDBC: Basin = Basin {
 /// refined water, and the fluid stays against the floor.
 #[test]
 fn refined_basin_with_mdbc_walls_is_hydrostatic() {
-    let tmp = basin_run(&BASIN_2D_MDBC, &[], "Eulerian");
+    mdbc_basin(&[]);
+}
+
+/// The same with the kernel-gradient correction of order 1 (`-kgc:1`, docs/vr.md §8) on the
+/// fluid's pressure gradient and velocity divergence: VR, mDBC and KGC together, with the same
+/// bounds (the corrected operators see the ghost-extrapolated wall densities as any other
+/// neighbour's). Measured: pressure 1.97 / 1.83 / 0.92% of rho0 g H (without KGC 1.52 / 2.06 /
+/// 1.14%), band drift 0.172 m, largest fluid speed over 2-4 s 0.81 m/s, fluid mass −1.0%
+/// (bound 7.9%).
+#[test]
+fn refined_basin_with_mdbc_walls_and_kgc1_is_hydrostatic() {
+    mdbc_basin(&["-kgc:1"]);
+}
+
+/// With KGC 2 (as on DBC walls, tests/vr_kgc.rs, the second-order variant at this coarse dp is
+/// stable but outside the bounds).
+#[test]
+#[ignore = "fails: with KGC 2 and mDBC walls the refined basin at dp 1 is stable and its pressure within the bounds (coarse/transition/fine 2.93/1.75/2.22% of rho0 g H, bound 6%; floor wall rows within 6%), but the band drifts 0.259 m (bound 0.2) and the largest fluid speed over 2-4 s is 3.29 m/s (bound 4.43); on DBC walls KGC 2 misses the transition section's bound instead (tests/vr_kgc.rs)"]
+fn refined_basin_with_mdbc_walls_and_kgc2_is_hydrostatic() {
+    mdbc_basin(&["-kgc:2"]);
+}
+
+/// The refined mDBC basin run with `extra` and checked as above.
+fn mdbc_basin(extra: &[&str]) {
+    let tmp = basin_run(&BASIN_2D_MDBC, extra, "Eulerian");
     let out = tmp.path().join("out");
     let runout = std::fs::read_to_string(out.join("Run.out")).unwrap();
     assert!(runout.contains("Boundary=\"mDBC\""), "{runout}");
+    if let Some(k) = extra.iter().find_map(|a| a.strip_prefix("-kgc:")) {
+        assert!(
+            runout.contains(&format!("KernelGradientCorrection={k} ("))
+                && runout.contains("mDBC walls)"),
+            "Run.out does not state KGC {k} on mDBC walls:\n{runout}"
+        );
+    }
     let npb = {
         let h = bi4::read_file(&out.join("data/Part_Head.ibi4"), None).unwrap();
         (h.get_u64("CaseNp").unwrap() - h.get_u64("CaseNfluid").unwrap()) as usize
@@ -279,7 +328,8 @@ fn refined_basin_with_mdbc_walls_is_hydrostatic() {
             wall[n].1, lowest[n]
         );
         assert!(wall[n].1 > 0, "{name}: no wall row at z = {zw}");
-        // Measured +1.93% (coarse) and +1.91% (refined); the uniform mDBC basin +2.87%
+        // Measured +1.93% (coarse) and +1.89% (refined), with KGC 1 +0.50% and +1.27%; the
+        // uniform mDBC basin +2.87%
         // (tests/sph_mdbc.rs, bound 4%, at dp 0.5); this basin is twice as coarse, so the 6%
         // of the sections above. A wall that took rho0 (a ghost node without fluid) would be
         // -100% off. Before the refined level had its own mDBC surface (its fluid generated a
@@ -289,7 +339,8 @@ fn refined_basin_with_mdbc_walls_is_hydrostatic() {
             mean.abs() < 0.06,
             "{name}: wall row pressure error {mean:+.4}"
         );
-        // mDBC holds the fluid at its initial row, z = 0.5 m (measured 0.489 / 0.498 m); DBC
+        // mDBC holds the fluid at its initial row, z = 0.5 m (measured 0.489 / 0.498 m, with
+        // KGC 1 0.443 / 0.495 m); DBC
         // keeps it about one spacing further off. 0.2 m either way is the uniform test's
         // 0.1 dp excursion at this coarser dp, doubled.
         assert!(

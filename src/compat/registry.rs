@@ -275,6 +275,8 @@ pub const LID_CAVITY_MDBC: &str = include_str!("../../xml_cases/LidCavity2D_mDBC
 pub const PISTON_TANK: &str = include_str!("../../compat/cases/PistonTank2D_Def.xml");
 /// The still basin with its right part refined (dpratio 2): the VR options' hydrostatic case.
 pub const STILL_WATER_VR: &str = include_str!("../../xml_cases/StillWaterVR2D_Def.xml");
+/// The refined basin with mDBC walls (`xml_cases/StillWaterVR2D_mDBC_Def.xml`).
+pub const STILL_WATER_VR_MDBC: &str = include_str!("../../xml_cases/StillWaterVR2D_mDBC_Def.xml");
 /// The piston tank with its free surface band and gauges refined (dpratio 2): the VR options'
 /// wave case.
 pub const PISTON_TANK_VR: &str = include_str!("../../compat/cases/PistonTankVR2D_Def.xml");
@@ -354,9 +356,10 @@ pub fn accuracy_cases() -> Vec<AccuracyCase> {
             threshold: 0.04,
             threshold_reason: "the DBC basin's bound; measured 2.2% at dp 0.5 (tests/sph_mdbc.rs; DBC 2.8%), the probes high by 0.1% under the surface to 2.2% at z = 2 m (docs/mdbc.md 3)",
             needs: "mDBC (Boundary=2)",
-            vr_source: None,
-            // VR with mDBC runs (docs/vr.md 3.7) but is not measured in this case's rows yet.
-            only_options: &["baseline", "kgc1", "kgc2"],
+            // The refined basin with mDBC walls (docs/vr.md 3.7): each level's own wall
+            // surface, the layout of the uniform mDBC basin's fluid box.
+            vr_source: Some(Source::Bundled("StillWaterVR2D_mDBC", STILL_WATER_VR_MDBC)),
+            only_options: &[],
             on_request: false,
         },
         AccuracyCase {

@@ -160,14 +160,10 @@ pub fn stability_cases() -> Vec<StabilityCase> {
             what: "official variable-resolution 2D dam break with the refinement ratio raised to 4",
             shared: Some("dsph_cases/vresolution/01_DamBreak2D/CaseDambreak2DVRes_Def.xml"),
             attrs: &[("dpratio", "v", "4")],
-            // surge's Eulerian scheme: one generated case (VariableResolution=1) on DBC walls,
-            // as this tier has measured it since before the VR integrator had mDBC (the
-            // official case's Boundary=2 runs in tests/vr_dambreak.rs and the drop-in tier).
-            params: &[
-                ("VariableResolution", "1"),
-                ("Boundary", "1"),
-                ("TimeOut", "0.01"),
-            ],
+            // surge's Eulerian scheme: one generated case (VariableResolution=1) with the
+            // official case's mDBC walls (Boundary=2, each level's own wall surface, docs/vr.md
+            // 3.7; to 0.4 s: 0 particles excluded, 153 s wall on 2 cores).
+            params: &[("VariableResolution", "1"), ("TimeOut", "0.01")],
             // The fine zone has dp/4 and h/4, so dt/4: dp 0.01 would cost half an hour; the
             // full tier runs the quick tier's dp a little longer.
             dp: 0.02,

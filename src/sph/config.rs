@@ -201,6 +201,8 @@ impl RunConfig {
     pub fn kgc_name(&self) -> String {
         let walls = if self.kgc_walls {
             "Neumann-by-Dirichlet walls (KgcWalls=1)"
+        } else if self.mdbc {
+            "mDBC walls"
         } else {
             "DBC walls"
         };

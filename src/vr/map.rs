@@ -122,6 +122,17 @@ impl ResolutionMap {
             .fold(0.0, f64::max)
     }
 
+    /// The narrowest transition band of the map in units of its parent zone's h (the least
+    /// `buffsizeh`; infinite without boxes). The Eulerian scheme's stability in 2D depends on
+    /// it (docs/vr.md §7).
+    pub fn narrowest_band(&self) -> f64 {
+        self.boxes
+            .iter()
+            .filter(|b| b.ln_ratio != 0.0)
+            .map(|b| b.buffsizeh)
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// Largest h of the scene (= h0 when every box refines): the neighbour-search radius.
     pub fn h_max(&self) -> f64 {
         let mut lo = 0.0f64;

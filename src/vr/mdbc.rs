@@ -185,20 +185,15 @@ mod tests {
             };
             let cfg = crate::sph::config::RunConfig::from_parameters(&params, 0.2).unwrap();
             let phys = VrPhysics::new(&cfg, two_d, 1e5, 7.0, 1000.0, [0.0, 0.0, -9.81], 0.2);
-            let st = VrStart {
-                particles: p,
-                mass: mass.clone(),
-                hvar: Some(hvar),
+            let st = VrStart::unbounded(
+                p,
+                mass.clone(),
+                Some(hvar),
                 map,
                 phys,
-                domain: ([f64::NEG_INFINITY; 3], [f64::INFINITY; 3]),
-                rhop_out: None,
-                time: 0.0,
-                dt_ini: None,
-                dt_min: 0.0,
-                coef_dt_min: 0.05,
-                scheme: VrScheme::Lagrangian,
-            };
+                0.05,
+                VrScheme::Lagrangian,
+            );
             let mut sim: VrSim<crate::sph::physics::NoDdt> =
                 VrSim::new(st, crate::sph::physics::NoDdt).unwrap();
             // Ghost node 0.05 above the wall particle: the normal of a wall 0.025 below the

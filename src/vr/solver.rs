@@ -161,6 +161,36 @@ pub struct VrStart {
     pub scheme: VrScheme,
 }
 
+impl VrStart {
+    /// A start at t = 0 without a domain or density limits (nothing excluded), the first dt
+    /// h_min/c0 and DtMin from `coef_dt_min`: the start of a run built in memory (tests,
+    /// [`VrRun::start`]) rather than from a case's files.
+    pub fn unbounded(
+        particles: Particles,
+        mass: Vec<f32>,
+        hvar: Option<Vec<f32>>,
+        map: ResolutionMap,
+        phys: VrPhysics,
+        coef_dt_min: f64,
+        scheme: VrScheme,
+    ) -> Self {
+        Self {
+            particles,
+            mass,
+            hvar,
+            map,
+            phys,
+            domain: ([f64::NEG_INFINITY; 3], [f64::INFINITY; 3]),
+            rhop_out: None,
+            time: 0.0,
+            dt_ini: None,
+            dt_min: 0.0,
+            coef_dt_min,
+            scheme,
+        }
+    }
+}
+
 #[allow(clippy::needless_range_loop)]
 impl<D: Ddt, C: Correction> VrSim<D, C> {
     pub fn new(st: VrStart, ddt: D) -> Result<Self> {
@@ -1222,20 +1252,15 @@ impl VrRun {
             c.gravity,
             c.cflnumber,
         );
-        let st = VrStart {
+        let st = VrStart::unbounded(
             particles,
-            mass: v.mass.clone(),
-            hvar: None,
-            map: v.map.clone(),
+            v.mass.clone(),
+            None,
+            v.map.clone(),
             phys,
-            domain: ([f64::NEG_INFINITY; 3], [f64::INFINITY; 3]),
-            rhop_out: None,
-            time: 0.0,
-            dt_ini: None,
-            dt_min: 0.0,
-            coef_dt_min: case.parameters.coef_dt_min,
-            scheme: cfg.variable_resolution.unwrap_or(VrScheme::Eulerian),
-        };
+            case.parameters.coef_dt_min,
+            cfg.variable_resolution.unwrap_or(VrScheme::Eulerian),
+        );
         Ok((st, cfg))
     }
 

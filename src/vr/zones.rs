@@ -10,10 +10,17 @@ use crate::io::solver_case::case_paths;
 use std::path::Path;
 
 /// When `<casepath>.xml` is missing and `<casepath>_vres00.xml` exists, writes the Eulerian case
-/// `<casepath>.xml/.bi4` and returns a Run.out note; `Ok(None)` otherwise. `dbc`: the run uses
-/// DBC walls (`-dbc`): the case is generated with Boundary=1, without the mDBC normals that
-/// an mDBC case (Boundary=2 with `<normals>`) otherwise gets (src/vr/mdbc.rs).
-pub fn from_gencase_zones(casepath: &Path, dbc: bool, date: &str) -> Result<Option<String>> {
+/// `<casepath>.xml/.bi4` and returns a Run.out note; `Ok(None)` otherwise. `walls`: the
+/// boundary the command line asks for, which the generation follows: `Some(1)` (`-dbc`) DBC
+/// walls, generated with Boundary=1 and without the mDBC normals that an mDBC case (Boundary=2
+/// with `<normals>`) otherwise gets (src/vr/mdbc.rs); `Some(2)` (`-mdbc`) mDBC walls with their
+/// normals and each level's wall surface, also for a case whose XML says Boundary=1 (it needs
+/// `<normals>`); `None` the XML's Boundary.
+pub fn from_gencase_zones(
+    casepath: &Path,
+    walls: Option<i32>,
+    date: &str,
+) -> Result<Option<String>> {
     let (dir, name, xml, _) = case_paths(casepath);
     if xml.exists() {
         return Ok(None);
@@ -37,7 +44,7 @@ pub fn from_gencase_zones(casepath: &Path, dbc: bool, date: &str) -> Result<Opti
     // The written Case.xml carries `VariableResolution=1` (and `Boundary=1` with `-dbc`), so
     // that the loader and a later restart see the case as it runs.
     let mut doc = doc;
-    set_parameters(&mut doc.root, dbc);
+    set_parameters(&mut doc.root, walls);
     let mut case = CaseDef::from_document(
         doc,
         zone0.clone(),
@@ -50,8 +57,15 @@ pub fn from_gencase_zones(casepath: &Path, dbc: bool, date: &str) -> Result<Opti
             zone0.display()
         )));
     }
-    if dbc {
-        case.parameters.boundary = 1;
+    if let Some(b) = walls {
+        case.parameters.boundary = b;
+    }
+    if case.parameters.boundary == 2 && case.normals.is_none() {
+        return Err(Error::Usage(format!(
+            "-vres{}: mDBC walls (Boundary=2) need the normals of a <normals> element in the <casedef><geometry> of {}, which it does not have: add one (as GenCase needs) or run with DBC walls (-dbc)",
+            if walls == Some(2) { " -mdbc" } else { "" },
+            zone0.display()
+        )));
     }
     case.parameters.variable_resolution = 1;
     let v = super::generate::generate_eulerian(&case)?;
@@ -63,12 +77,17 @@ pub fn from_gencase_zones(casepath: &Path, dbc: bool, date: &str) -> Result<Opti
         v.generated.np(),
         v.map.h_min() / v.map.h_over_dp,
         v.map.dp0,
-        if dbc { " -dbc" } else { "" }
+        match walls {
+            Some(1) => " -dbc",
+            Some(2) => " -mdbc",
+            _ => "",
+        }
     )))
 }
 
-/// Sets `VariableResolution=1` (and `Boundary=1` when `dbc`) in `<execution><parameters>`.
-fn set_parameters(root: &mut crate::case::xml::Element, dbc: bool) {
+/// Sets `VariableResolution=1` (and `Boundary` to `walls`, when given) in
+/// `<execution><parameters>`.
+fn set_parameters(root: &mut crate::case::xml::Element, walls: Option<i32>) {
     use crate::case::xml::{Element, Node};
     fn child<'a>(e: &'a mut Element, name: &str) -> Option<&'a mut Element> {
         e.children.iter_mut().find_map(|n| match n {
@@ -94,7 +113,7 @@ fn set_parameters(root: &mut crate::case::xml::Element, dbc: bool) {
         }
     };
     set("VariableResolution", "1");
-    if dbc {
-        set("Boundary", "1");
+    if let Some(b) = walls {
+        set("Boundary", &b.to_string());
     }
 }

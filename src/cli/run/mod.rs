@@ -40,13 +40,19 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-/// `AppName` of the files this command writes.
 /// d·ln(dpratio)/buffsizeh above which `surge run` warns for the Eulerian scheme in 3D
 /// ([`crate::vr::map::ResolutionMap::mass_gradient`]): between the stable 0.69 (dpratio 2,
 /// buffsizeh 3) and the unstable 1.04 (buffsizeh 2) of the refined 3D basin (docs/vr.md §7),
 /// near the stable one, since nothing between them was measured.
 const EULERIAN_3D_MASS_GRADIENT: f64 = 0.75;
 
+/// buffsizeh below which `surge run` warns for the Eulerian scheme in 2D
+/// ([`crate::vr::map::ResolutionMap::narrowest_band`]): the refined 2D basin is calm with
+/// bands of 1.25, 1.5 and 2 parent h (dpratio 2; and 2 with dpratio 4, whose mass gradient is
+/// that of dpratio 2 over 1 h) and bursts to 4.8 m/s at the band's floor with 1 (docs/vr.md §7).
+const EULERIAN_2D_BUFFSIZEH: f64 = 1.25;
+
+/// `AppName` of the files this command writes.
 pub fn app_name() -> String {
     format!(
         "surge v{} (DualSPHysics 5.4 compatible solver)",
@@ -94,7 +100,12 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
     // DualSPHysics enables VRes when the zone files exist (spec §14).
     let vres_note = match (opts.vr, &opts.partbegin) {
         (Some(1 | 2) | None, None) => {
-            crate::vr::zones::from_gencase_zones(&opts.casepath, opts.dbc, &date)?
+            let walls = match (opts.dbc, opts.mdbc) {
+                (true, _) => Some(1),
+                (_, true) => Some(2),
+                _ => None,
+            };
+            crate::vr::zones::from_gencase_zones(&opts.casepath, walls, &date)?
         }
         _ => None,
     };
@@ -160,6 +171,17 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
         feature_warnings.push(format!(
             "VariableResolution=1 (Eulerian) in 3D with a steep transition band (3 ln(dpratio)/buffsizeh = {:.2} > {EULERIAN_3D_MASS_GRADIENT}): unstable in surge's tests (the refined 3D still basin with buffsizeh 2 reaches 19 m/s at the floor of its band after 2 s, docs/vr.md §7); a wider band (buffsizeh >= 3 per factor 2 of dpratio) or -vr:lagrangian holds it",
             v.map.mass_gradient()
+        ));
+    }
+    // In 2D the band's width matters rather than its mass gradient (docs/vr.md §7).
+    if let Some(v) = &vr_data
+        && c.data2d
+        && cfg.variable_resolution == Some(crate::vr::scheme::VrScheme::Eulerian)
+        && v.map.narrowest_band() < EULERIAN_2D_BUFFSIZEH
+    {
+        feature_warnings.push(format!(
+            "VariableResolution=1 (Eulerian) in 2D with a narrow transition band (buffsizeh {} < {EULERIAN_2D_BUFFSIZEH} parent h): the refined 2D still basin with buffsizeh 1 has bursts of fluid speed to 4.8 m/s at the floor of its band (docs/vr.md §7; calm from 1.25 on); a wider band or -vr:lagrangian holds it",
+            v.map.narrowest_band()
         ));
     }
     // Gauges (formulation spec §11): parsed before any output exists, so a bad one fails early.
