@@ -41,7 +41,7 @@ pub fn from_gencase_zones(
         .ok_or_else(|| {
             Error::format(&zone0, "-vres: <execution><constants><dp value> not found")
         })?;
-    // The written Case.xml carries `VariableResolution=1` (and `Boundary=1` with `-dbc`), so
+    // The written Case.xml carries `VariableResolution=1` (and the Boundary of `-dbc`/`-mdbc`), so
     // that the loader and a later restart see the case as it runs.
     let mut doc = doc;
     set_parameters(&mut doc.root, walls);
@@ -62,7 +62,7 @@ pub fn from_gencase_zones(
     }
     if case.parameters.boundary == 2 && case.normals.is_none() {
         return Err(Error::Usage(format!(
-            "-vres{}: mDBC walls (Boundary=2) need the normals of a <normals> element in the <casedef><geometry> of {}, which it does not have: add one (as GenCase needs) or run with DBC walls (-dbc)",
+            "-vres{}: mDBC walls (Boundary=2) need the normals of a <casedef><normals> element, which {} does not have (or has inactive): add one (as GenCase needs) or run with DBC walls (-dbc)",
             if walls == Some(2) { " -mdbc" } else { "" },
             zone0.display()
         )));
