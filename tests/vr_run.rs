@@ -150,29 +150,9 @@ fn refined_basin_3d_runs_with_the_lagrangian_scheme() {
 fn eulerian_run_with_a_steep_band_warns() {
     let tmp = tempfile::tempdir().unwrap();
     let case3 = gencase_of(tmp.path(), "StillWaterVR3D", "1");
-    let def = std::fs::read_to_string(def_of("StillWaterVR3D")).unwrap();
-    assert!(def.contains(r#"<buffsizeh v="3" />"#));
-    let steep_def = tmp.path().join("Steep_Def.xml");
-    std::fs::write(
-        &steep_def,
-        def.replace(r#"<buffsizeh v="3" />"#, r#"<buffsizeh v="2" />"#),
-    )
-    .unwrap();
-    let steep = tmp.path().join("case").join("Steep");
-    let o = surge(&["gencase", s(&steep_def), s(&steep), "-dp:1"]);
-    assert!(o.status.success(), "gencase failed: {}", text(&o));
+    let steep = with_buffsizeh(tmp.path(), "StillWaterVR3D", "3", "2", "Steep");
     let case2 = gencase(tmp.path(), "1");
-    let def2 = std::fs::read_to_string(def_of("StillWaterVR2D")).unwrap();
-    assert!(def2.contains(r#"<buffsizeh v="2" />"#));
-    let narrow_def = tmp.path().join("Narrow_Def.xml");
-    std::fs::write(
-        &narrow_def,
-        def2.replace(r#"<buffsizeh v="2" />"#, r#"<buffsizeh v="1" />"#),
-    )
-    .unwrap();
-    let narrow = tmp.path().join("case").join("Narrow");
-    let o = surge(&["gencase", s(&narrow_def), s(&narrow), "-dp:1"]);
-    assert!(o.status.success(), "gencase failed: {}", text(&o));
+    let narrow = with_buffsizeh(tmp.path(), "StillWaterVR2D", "2", "1", "Narrow");
     let warning3 = "VariableResolution=1 (Eulerian) in 3D with a steep transition band";
     let warning2 = "VariableResolution=1 (Eulerian) in 2D with a narrow transition band";
     for (k, (case, extra, warns)) in [
@@ -209,6 +189,24 @@ fn eulerian_run_with_a_steep_band_warns() {
 #[test]
 fn refined_basin_3d_runs_through_surge_run() {
     basin_run(&BASIN_3D, &[], "Eulerian");
+}
+
+/// xml_cases/<stem>_Def.xml with its `<buffsizeh v="from">` set to `to`, generated at dp 1 as
+/// `<dir>/case/<name>`.
+fn with_buffsizeh(dir: &Path, stem: &str, from: &str, to: &str, name: &str) -> PathBuf {
+    let def = std::fs::read_to_string(def_of(stem)).unwrap();
+    let old = format!(r#"<buffsizeh v="{from}" />"#);
+    assert!(def.contains(&old), "{stem}: no {old}");
+    let path = dir.join(format!("{name}_Def.xml"));
+    std::fs::write(
+        &path,
+        def.replace(&old, &format!(r#"<buffsizeh v="{to}" />"#)),
+    )
+    .unwrap();
+    let case = dir.join("case").join(name);
+    let o = surge(&["gencase", s(&path), s(&case), "-dp:1"]);
+    assert!(o.status.success(), "gencase failed: {}", text(&o));
+    case
 }
 
 /// A refined basin of xml_cases (both run to 4 s with a PART every 0.05 s).
