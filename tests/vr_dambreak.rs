@@ -251,6 +251,9 @@ fn vres_mdbc_on_a_dbc_definition_generates_the_normals() {
         .as_ref()
         .expect("-vres -mdbc: BoundNor in Case.bi4");
     assert_eq!(a.bound_nor.as_ref(), Some(nor), "normals");
+    // Equal BoundNor arrays would also be equal if both were all zero (no normals computed):
+    // with distanceh 4 every wall particle within 4h of the shapes has one, which is most of
+    // the tank's five layers (the rest lie beyond that reach, as in GenCase).
     assert!(
         nor.iter().filter(|n| n.iter().any(|&c| c != 0.0)).count() > nor.len() / 2,
         "most wall particles have a normal"

@@ -52,6 +52,26 @@ const EULERIAN_3D_MASS_GRADIENT: f64 = 0.75;
 /// that of dpratio 2 over 1 h) and bursts to 4.8 m/s at the band's floor with 1 (docs/vr.md §7).
 const EULERIAN_2D_BUFFSIZEH: f64 = 1.25;
 
+/// The warning for an Eulerian run whose transition bands are too steep (docs/vr.md §7): in
+/// 3D the mass gradient counts (the refined 3D basin is unstable at d·ln(dpratio)/buffsizeh =
+/// 1.04, dpratio 2 over 2 h, and stable at 0.69 and 0.52, 3 and 4 h); in 2D the band's width
+/// (bursts with 1 h, calm from 1.25 h, also for dpratio 4 over 2 h).
+fn eulerian_band_warning(map: &crate::vr::map::ResolutionMap, two_d: bool) -> Option<String> {
+    if !two_d && map.mass_gradient() > EULERIAN_3D_MASS_GRADIENT {
+        Some(format!(
+            "VariableResolution=1 (Eulerian) in 3D with a steep transition band (3 ln(dpratio)/buffsizeh = {:.2} > {EULERIAN_3D_MASS_GRADIENT}): unstable in surge's tests (the refined 3D still basin with buffsizeh 2 reaches 19 m/s at the floor of its band after 2 s, docs/vr.md §7); a wider band (buffsizeh >= 3 per factor 2 of dpratio) or -vr:lagrangian holds it",
+            map.mass_gradient()
+        ))
+    } else if two_d && map.narrowest_band() < EULERIAN_2D_BUFFSIZEH {
+        Some(format!(
+            "VariableResolution=1 (Eulerian) in 2D with a narrow transition band (buffsizeh {} < {EULERIAN_2D_BUFFSIZEH} parent h): the refined 2D still basin with buffsizeh 1 has bursts of fluid speed to 4.8 m/s at the floor of its band (docs/vr.md §7; calm from 1.25 on); a wider band or -vr:lagrangian holds it",
+            map.narrowest_band()
+        ))
+    } else {
+        None
+    }
+}
+
 /// `AppName` of the files this command writes.
 pub fn app_name() -> String {
     format!(
@@ -160,29 +180,11 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
     } else {
         None
     };
-    // The Eulerian scheme in 3D with a steep transition band (docs/vr.md §7): the refined 3D
-    // basin is unstable at d·ln(dpratio)/buffsizeh = 1.04 (dpratio 2, buffsizeh 2) and
-    // stable at 0.69 and 0.52 (buffsizeh 3 and 4), as the 2D basin at 0.69.
     if let Some(v) = &vr_data
-        && !c.data2d
         && cfg.variable_resolution == Some(crate::vr::scheme::VrScheme::Eulerian)
-        && v.map.mass_gradient() > EULERIAN_3D_MASS_GRADIENT
+        && let Some(w) = eulerian_band_warning(&v.map, c.data2d)
     {
-        feature_warnings.push(format!(
-            "VariableResolution=1 (Eulerian) in 3D with a steep transition band (3 ln(dpratio)/buffsizeh = {:.2} > {EULERIAN_3D_MASS_GRADIENT}): unstable in surge's tests (the refined 3D still basin with buffsizeh 2 reaches 19 m/s at the floor of its band after 2 s, docs/vr.md §7); a wider band (buffsizeh >= 3 per factor 2 of dpratio) or -vr:lagrangian holds it",
-            v.map.mass_gradient()
-        ));
-    }
-    // In 2D the band's width matters rather than its mass gradient (docs/vr.md §7).
-    if let Some(v) = &vr_data
-        && c.data2d
-        && cfg.variable_resolution == Some(crate::vr::scheme::VrScheme::Eulerian)
-        && v.map.narrowest_band() < EULERIAN_2D_BUFFSIZEH
-    {
-        feature_warnings.push(format!(
-            "VariableResolution=1 (Eulerian) in 2D with a narrow transition band (buffsizeh {} < {EULERIAN_2D_BUFFSIZEH} parent h): the refined 2D still basin with buffsizeh 1 has bursts of fluid speed to 4.8 m/s at the floor of its band (docs/vr.md §7; calm from 1.25 on); a wider band or -vr:lagrangian holds it",
-            v.map.narrowest_band()
-        ));
+        feature_warnings.push(w);
     }
     // Gauges (formulation spec §11): parsed before any output exists, so a bad one fails early.
     let gauges_el = case
