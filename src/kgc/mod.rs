@@ -13,11 +13,13 @@
 //! * [`neumann`] the Dirichlet value that imposes a Neumann condition through W̃'_ii ≠ 0;
 //! * [`pointset`] the operators on an arbitrary point set (tests, tools);
 //! * [`blend`] the solver's free-surface limiter (blend to the uncorrected operators where γ is low);
+//! * [`lanes`] the moment sums and neighbour coefficients in lanes (the batched pair loops);
 //! * [`correction`] the compile-time choice the solver is generic over (off, order 1, order 2).
 pub mod blend;
 pub mod correction;
 pub mod gradient;
 pub mod kernel_fn;
+pub mod lanes;
 pub mod mollifier;
 pub mod moments;
 pub mod neumann;

@@ -19,11 +19,12 @@
 //! `SURGE_PAIR_PATH=scalar` selects the scalar corrected path.
 use super::interaction::{Acc, Ctx, FocalI, Worker};
 use super::kernel::Kernel;
-use super::kgc_pass::{self, Sums};
+use super::kgc_pass;
 use super::pair_batch::{Chunk, KChunk, L, LaneBody, hmax, hsum, lane_geo, lane_pair, run_on};
 use super::physics::{Ddt, Viscosity};
 use crate::kgc::correction::Correction;
 use crate::kgc::gradient::Coeffs32;
+use crate::kgc::lanes::{MomentSums as Sums, SumLanes};
 use crate::kgc::pressure::pressure_pair;
 use std::marker::PhantomData;
 
@@ -141,66 +142,6 @@ fn kinds<
     let ch = lanes.gather(cx.pf, inp.pos, cx.nb, pi, pfi, bound, cx.thr, buf);
     run_on::<Corrected<C, true, SERIES, TWO_D>, K, V, D, AVX2>(cx, &fi, ch, &[], a, &mut s);
     s.reduce::<C, TWO_D>()
-}
-
-/// The moment sums of [`Sums`], one value per lane (over both kinds of neighbour, each pair
-/// with its neighbour's mass).
-#[derive(Default, Clone, Copy)]
-pub(super) struct SumLanes {
-    gamma: [f32; L],
-    g1: [[f32; L]; 3],
-    zeta: [[f32; L]; 3],
-    beta: [[f32; L]; 3],
-    d1: [[f32; L]; 3],
-    psi: [[f32; L]; 3],
-}
-
-impl SumLanes {
-    /// [`Sums`]' `add` on lane t: `vw` = V_j W_ij, `vg` = V_j ∇_i W_ij, `dx` = x_i − x_j.
-    #[inline(always)]
-    fn add<C: Correction, const TWO_D: bool>(
-        &mut self,
-        t: usize,
-        vw: f32,
-        vg: [f32; 3],
-        dx: [f32; 3],
-    ) {
-        self.gamma[t] += vw;
-        for a in [0, 1, 2] {
-            if TWO_D && a == 1 {
-                continue;
-            }
-            let (d, g) = (dx[a], vg[a]);
-            self.g1[a][t] -= vw * d;
-            self.beta[a][t] += g;
-            self.d1[a][t] -= g * d;
-            if C::SECOND {
-                let d2 = d * d;
-                self.zeta[a][t] += vw * d2;
-                self.psi[a][t] += g * d2;
-            }
-        }
-    }
-
-    /// The sums over the lanes (in the fixed tree of [`hsum`]), of the sums that `add` writes
-    /// only: without y in 2D and without ζ, ψ at order 1 (those stay 0, as they would sum
-    /// to). The lanes hold both kinds of neighbour, each pair with its neighbour's mass, so
-    /// there is one horizontal sum per moment: sixteen per kind of neighbour and their mix
-    /// in f64 after were a quarter of the 2D overhead of KGC 1 (docs/kgc.md §10).
-    #[inline(always)]
-    fn reduce<C: Correction, const TWO_D: bool>(&self) -> Sums {
-        let y = |v: &[f32; L]| if TWO_D { 0.0 } else { hsum(*v) };
-        let h3 = |v: &[[f32; L]; 3]| [hsum(v[0]), y(&v[1]), hsum(v[2])];
-        let second = |v| if C::SECOND { h3(v) } else { [0.0; 3] };
-        Sums {
-            gamma: hsum(self.gamma),
-            g1: h3(&self.g1),
-            zeta: second(&self.zeta),
-            beta: h3(&self.beta),
-            d1: h3(&self.d1),
-            psi: second(&self.psi),
-        }
-    }
 }
 
 /// The moment sums over `chunks` (one kind of neighbour, of mass `mass_j`), added to `out`,

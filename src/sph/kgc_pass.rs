@@ -18,7 +18,7 @@ use super::physics::{Ddt, Viscosity};
 use crate::kgc::blend;
 use crate::kgc::correction::Correction;
 use crate::kgc::gradient::Coeffs32;
-use crate::kgc::moments::Moments;
+use crate::kgc::lanes::MomentSums as Sums;
 use crate::kgc::pressure::pressure_pair;
 use rayon::prelude::*;
 
@@ -240,65 +240,4 @@ pub(super) fn finish<C: Correction>(
     let axes = [true, !inp.two_d, true];
     let m = s.moments::<C>(axes, (inp.massfluid * nb[i].inv_rho) as f64, w0);
     blend::solver_coeffs(&m, order, axes, inp.c.h as f64)
-}
-
-/// The moment sums of src/kgc/moments.rs in single precision over the neighbours j ≠ i (both
-/// kinds): Σ V_j W_ij, Σ V_j W_ij r_ji, … with V_j = m_j/ρ_j.
-#[derive(Debug, Default, Clone, Copy)]
-pub(super) struct Sums {
-    pub(super) gamma: f32,
-    pub(super) g1: [f32; 3],
-    pub(super) zeta: [f32; 3],
-    pub(super) beta: [f32; 3],
-    pub(super) d1: [f32; 3],
-    pub(super) psi: [f32; 3],
-}
-
-impl Sums {
-    /// Adds neighbour j: `vw` = V_j W_ij, `vg` = V_j ∇_i W_ij, `dx` = x_i − x_j (so
-    /// r_ji = −dx); `TWO_D` skips y.
-    #[inline(always)]
-    fn add<C: Correction, const TWO_D: bool>(&mut self, vw: f32, vg: [f32; 3], dx: [f32; 3]) {
-        self.gamma += vw;
-        for a in [0, 1, 2] {
-            if TWO_D && a == 1 {
-                continue;
-            }
-            let (d, g) = (dx[a], vg[a]);
-            self.g1[a] -= vw * d;
-            self.beta[a] += g;
-            self.d1[a] -= g * d;
-            if C::SECOND {
-                let d2 = d * d;
-                self.zeta[a] += vw * d2;
-                self.psi[a] += g * d2;
-            }
-        }
-    }
-
-    /// The moments of the sums `self` with the focal point (volume
-    /// `v_i`, kernel `w0`): those of the differentiated `axes` and, with order 2, ζ and ψ; the
-    /// others stay 0 (they are sums of zeros, and no coefficient reads them).
-    #[inline(always)]
-    fn moments<C: Correction>(&self, axes: [bool; 3], v_i: f64, w0: f64) -> Moments {
-        let conv = |v: [f32; 3]| {
-            let mut out = [0.0; 3];
-            for k in 0..3 {
-                if axes[k] {
-                    out[k] = v[k] as f64;
-                }
-            }
-            out
-        };
-        let mut m = Moments::focal(v_i, w0);
-        m.gamma += self.gamma as f64;
-        m.g1 = conv(self.g1);
-        m.beta = conv(self.beta);
-        m.d1 = conv(self.d1);
-        if C::SECOND {
-            m.zeta = conv(self.zeta);
-            m.psi = conv(self.psi);
-        }
-        m
-    }
 }

@@ -25,8 +25,7 @@ use super::kernel::Kernel;
 use super::physics::{Ddt, Pair, PairConsts, Viscosity, keep_if};
 use crate::kgc::gradient::Coeffs32;
 
-/// Lanes per chunk: one AVX2 register of f32 (two SSE2 registers).
-pub(super) const L: usize = 8;
+pub(super) use crate::kgc::lanes::{KChunk, L, hsum};
 
 /// Whether the combination of options has a batched form (a compile-time constant), for the
 /// uncorrected loop here and the corrected one of src/sph/kgc_batch.rs alike.
@@ -72,38 +71,6 @@ impl Chunk {
         self.inv_rho[t] = d.inv_rho;
         self.p_rho[t] = d.p_rho;
         self.tensile[t] = d.tensile;
-    }
-}
-
-/// The blended KGC coefficients ñ_j, ã_j of the L neighbours of a [`Chunk`] (docs/kgc.md §8:
-/// the p_j part of the conservative pressure term reads them; src/sph/kgc_batch.rs).
-#[derive(Clone, Copy)]
-#[repr(C, align(32))]
-pub(super) struct KChunk {
-    pub(super) n: [[f32; L]; 3],
-    pub(super) a: [[f32; L]; 3],
-}
-
-impl KChunk {
-    /// The uncorrected gradient in every lane: the padding (its pair terms are masked anyway).
-    pub(super) const IDENTITY: KChunk = KChunk {
-        n: [[1.0; L]; 3],
-        a: [[0.0; L]; 3],
-    };
-
-    /// Sets lane t to `k`; `TWO_D` leaves y (not read in 2D, where ∇W and ã have no y).
-    #[inline(always)]
-    fn set<const TWO_D: bool>(&mut self, t: usize, k: &Coeffs32) {
-        // Written out: as a loop over d with the 2D skip, the 2D dam break's KGC 1 step took
-        // 158.8 M instructions instead of 138.7 M (cachegrind, docs/kgc.md §10).
-        self.n[0][t] = k.n[0];
-        self.a[0][t] = k.a[0];
-        if !TWO_D {
-            self.n[1][t] = k.n[1];
-            self.a[1][t] = k.a[1];
-        }
-        self.n[2][t] = k.n[2];
-        self.a[2][t] = k.a[2];
     }
 }
 
@@ -321,12 +288,6 @@ pub(super) fn lane_pair(g: &LaneGeo, di: &NbData, ch: &Chunk, t: usize, mass_j: 
         inv_r2eta: g.inv_r2eta,
         mass_j,
     }
-}
-
-/// Σ of the lanes in a fixed tree.
-#[inline(always)]
-pub(super) fn hsum(v: [f32; L]) -> f32 {
-    ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7]))
 }
 
 #[inline(always)]

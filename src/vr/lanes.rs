@@ -22,14 +22,19 @@
 //! case where `sph::physics::series_ok` fails: shallow tanks with a low c0), that pair's term
 //! is left out of the lanes and computed by the scalar `Ddt::term` (with `powf`) afterwards.
 //!
-//! Not batched (the scalar loop stays): the KGC-corrected fluid particles (their pairs are
-//! kept for the coefficient sums).
+//! With KGC (docs/vr.md §8) the fluid particles take [`corrected_on`]: the same lanes with
+//! the neighbours' carried coefficients in coefficient lanes ([`KChunk`], gathered next to
+//! the chunks), the corrected continuity and conservative pressure terms of the scalar loop,
+//! and the moment sums of the next evaluation's coefficients ([`SumLanes`], single precision
+//! as the scalar `kgc_coeffs` sums them); [`moments_on`] gives the moments alone, for an
+//! evaluation without carried coefficients.
 use super::solver::{continuity_term, pair_kernel, pair_of};
+use crate::kgc::correction::Correction;
+use crate::kgc::gradient::Coeffs32;
+use crate::kgc::lanes::{KChunk, L, MomentSums, SumLanes, hsum};
+use crate::kgc::pressure::pressure_pair;
 use crate::sph::cells::{CellGrid, CellRanges, for_neighbour_rows};
 use crate::sph::physics::{Artificial, Ddt, PairConsts, SERIES_BOUND, Viscosity, keep_if};
-
-/// Lanes per chunk: one AVX2 register of f32.
-pub(super) const L: usize = 8;
 
 /// L pairs of one particle: x_ij (f32 from the f64 positions, as the scalar pair) and the
 /// neighbour's state.
@@ -80,6 +85,9 @@ pub(super) struct Nb<'a> {
     pub inv_rho: &'a [f32],
     /// (v·∇h, v·∇m) per particle with `MAP`, else empty.
     pub rate: &'a [(f32, f32)],
+    /// The KGC coefficients of this evaluation, one per particle (the identity for boundary
+    /// particles); empty without KGC.
+    pub kgc: &'a [Coeffs32],
     pub npb: usize,
 }
 
@@ -94,6 +102,8 @@ pub(super) struct Focal {
     pub press: f32,
     pub inv_rho: f32,
     pub inv_mass: f32,
+    /// i's KGC coefficients of this evaluation (read by [`corrected_on`] only).
+    pub kgc: Coeffs32,
 }
 
 /// The sums of one fluid particle (as the scalar loop's accumulators).
@@ -152,6 +162,8 @@ impl Sorted {
 #[derive(Default)]
 pub(super) struct Lanes {
     chunks: Vec<Chunk>,
+    /// The neighbours' KGC coefficients, lane for lane with `chunks` (gathered `WITH_K`).
+    kchunks: Vec<KChunk>,
     /// Places (in cell order) of the candidates that pass the filter.
     buf: Vec<u32>,
 }
@@ -201,9 +213,11 @@ fn filter(s: &Sorted, lo: usize, hi: usize, q: [f32; 3], h_i: f32, buf: &mut Vec
 impl Lanes {
     /// Gathers the pairs of particle i over the cells of `g` around its cell `c` (the same
     /// candidates and the same rejection as the scalar `vr_pair`: j ≠ i, no boundary pair,
-    /// r² < 4h̄² and r² ≥ 1e-18) and returns them as whole chunks, the tail padded.
+    /// r² < 4h̄² and r² ≥ 1e-18) and returns them as whole chunks, the tail padded, and with
+    /// `WITH_K` the neighbours' coefficients `nb.kgc` in as many coefficient chunks (`TWO_D`:
+    /// without y, [`KChunk::set`]; else the second slice is empty).
     #[allow(clippy::too_many_arguments)]
-    pub(super) fn gather<const MAP: bool>(
+    pub(super) fn gather<const MAP: bool, const WITH_K: bool, const TWO_D: bool>(
         &mut self,
         nb: &Nb,
         sorted: &Sorted,
@@ -212,12 +226,12 @@ impl Lanes {
         ranges: &CellRanges,
         order: &[u32],
         c: [usize; 3],
-    ) -> &[Chunk] {
+    ) -> (&[Chunk], &[KChunk]) {
         let (pi, hi, npb) = (nb.pos[i], nb.h[i], nb.npb);
         let q = [pi[0] as f32, pi[1] as f32, pi[2] as f32];
         let bound_i = i < npb;
         let mut n = 0usize;
-        let (chunks, buf) = (&mut self.chunks, &mut self.buf);
+        let (chunks, kchunks, buf) = (&mut self.chunks, &mut self.kchunks, &mut self.buf);
         for_neighbour_rows(g, ranges, c, |rg, _shift| {
             let m = filter(sorted, rg.start, rg.end, q, hi, buf);
             for &k in &buf[..m] {
@@ -240,6 +254,12 @@ impl Lanes {
                 let (k, t) = (n / L, n % L);
                 if k == chunks.len() {
                     chunks.push(Chunk::PAD);
+                }
+                if WITH_K {
+                    if k == kchunks.len() {
+                        kchunks.push(KChunk::IDENTITY);
+                    }
+                    kchunks[k].set::<TWO_D>(t, &nb.kgc[j]);
                 }
                 let ch = &mut chunks[k];
                 let (v, gh) = (nb.vel[j], nb.grad_h[j]);
@@ -279,16 +299,15 @@ impl Lanes {
                 last.rate_h[t] = pad.rate_h[t];
                 last.rate_m[t] = pad.rate_m[t];
                 last.bound[t] = pad.bound[t];
+                if WITH_K {
+                    // The padding's terms carry m_j = 0; finite coefficients keep them 0.
+                    kchunks[nc - 1].set::<TWO_D>(t, &Coeffs32::IDENTITY);
+                }
             }
         }
-        &self.chunks[..nc]
+        let nk = if WITH_K { nc } else { 0 };
+        (&self.chunks[..nc], &self.kchunks[..nk])
     }
-}
-
-/// Σ of the lanes in a fixed tree.
-#[inline(always)]
-fn hsum(v: [f32; L]) -> f32 {
-    ((v[0] + v[1]) + (v[2] + v[3])) + ((v[4] + v[5]) + (v[6] + v[7]))
 }
 
 /// The kernel, x_ij, r² and the pair gradient ∇̄W_ij of lane t (the scalar `vr_pair`):
@@ -391,6 +410,136 @@ fn fluid_lanes<D: Ddt, const MAP: bool, const TWO_D: bool, const SERIES: bool>(
         near_bound: any.iter().any(|&b| b),
         visc_dt: vd.iter().fold(0.0f32, |m, &x| m.max(x)),
     }
+}
+
+/// The sums of KGC-corrected fluid particle i over its pairs (`chunks`, the neighbours'
+/// coefficients in `kc`), as the scalar loop's `body` with `corrected` (docs/vr.md §8.1):
+/// the continuity term with the blended gradient Gᵠ_ij = ñ_i∘∇̄W_ij + ã_i W_ij (with `MAP` the
+/// rest of the grad-h term and S_CE as without KGC), the conservative pressure term
+/// m_j (p_i Gᵠ_ij − p_j Gᵠ_ji)/(ρ_i ρ_j) of src/kgc/pressure.rs, the uncorrected viscosity,
+/// density diffusion and S_ME of [`fluid_lanes`]; and the moment sums of i at this state
+/// (V_j = m_j/ρ_j, W(r, h̄_ij), ∇̄W_ij) for its next coefficients.
+#[inline(always)]
+fn corrected_lanes<
+    D: Ddt,
+    C: Correction,
+    const MAP: bool,
+    const TWO_D: bool,
+    const SERIES: bool,
+>(
+    base: &PairConsts,
+    ddt_value: f32,
+    ddt: &D,
+    fi: &Focal,
+    chunks: &[Chunk],
+    kc: &[KChunk],
+) -> (Sums, MomentSums) {
+    let mut ace = [[0.0f32; L]; 3];
+    let mut ar = [0.0f32; L];
+    let mut ar_ddt = [0.0f32; L];
+    let mut vd = [0.0f32; L];
+    let mut any = [false; L];
+    let mut late = [false; L];
+    let mut m = SumLanes::default();
+    let (vi, ki, ghi) = (fi.vel, &fi.kgc, fi.gh);
+    for (ch, kc) in chunks.iter().zip(kc) {
+        for t in 0..L {
+            let (dx, r2, hb, w, _, dwdh, fr) = lane_geo::<MAP, TWO_D>(fi, ch, t);
+            let vj = [ch.vel[0][t], ch.vel[1][t], ch.vel[2][t]];
+            let dv = [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]];
+            let (mj, rhoj) = (ch.mass[t], ch.rhop[t]);
+            let inv_rho_j = ch.inv_rho[t];
+            // The moments: V_j W and V_j ∇̄W_ij.
+            let v = mj * inv_rho_j;
+            m.add::<C, TWO_D>(t, w * v, [v * fr[0], v * fr[1], v * fr[2]], dx);
+            // In 2D the y coefficients are not gathered and read as 0: they multiply
+            // ∇ʸW = 0 and W (with ãʸ = 0), so the terms are unchanged.
+            let y = |v: &[[f32; L]; 3]| if TWO_D { 0.0 } else { v[1][t] };
+            let kj = Coeffs32 {
+                n: [kc.n[0][t], y(&kc.n), kc.n[2][t]],
+                a: [kc.a[0][t], y(&kc.a), kc.a[2][t]],
+            };
+            let gk = ki.weight(fr, w);
+            let vg = dv[0] * gk[0] + dv[1] * gk[1] + dv[2] * gk[2];
+            if MAP {
+                let ghj = [ch.gh[0][t], ch.gh[1][t], ch.gh[2][t]];
+                let vgh = fi.rate_h + ch.rate_h[t];
+                let vdh = dv[0] * (ghi[0] - ghj[0])
+                    + dv[1] * (ghi[1] - ghj[1])
+                    + dv[2] * (ghi[2] - ghj[2]);
+                ar[t] += mj * (vg + dwdh * (0.5 * vgh - 0.25 * vdh)) + ch.rate_m[t] * w;
+            } else {
+                ar[t] += mj * vg;
+            }
+            let rr = fi.inv_rho * inv_rho_j;
+            let pp = pressure_pair(fi.press * rr, ch.press[t] * rr, gk, &kj, fr, w);
+            for a in 0..3 {
+                ace[a][t] -= mj * pp[a];
+            }
+            let vdot = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
+            let bound_j = ch.bound[t];
+            let (pc, pair) = pair_of(
+                base, ddt_value, hb, dx, r2, fr, dv, vdot, fi.rho, rhoj, inv_rho_j, mj,
+            );
+            let visco = if bound_j {
+                pc.visco_bound
+            } else {
+                pc.visco_fluid
+            };
+            let av = Artificial.ace(&pc, visco, &pair);
+            for a in 0..3 {
+                ace[a][t] += av[a];
+            }
+            vd[t] = vd[t].max(hb * vdot.abs() * pair.inv_r2eta);
+            if D::ENABLED {
+                any[t] |= bound_j;
+                let term = if SERIES || !D::POWF {
+                    keep_if(!bound_j, ddt.term_series(&pc, &pair, dx[2]))
+                } else {
+                    let ok = series_holds(base, dx[2]);
+                    late[t] |= !bound_j && !ok;
+                    keep_if(!bound_j && ok, ddt.term_series(&pc, &pair, dx[2]))
+                };
+                ar_ddt[t] += term;
+            }
+            if MAP {
+                let s = -(mj * inv_rho_j) * ch.rate_m[t] * w * fi.inv_mass;
+                for a in 0..3 {
+                    ace[a][t] += s * vj[a];
+                }
+            }
+        }
+    }
+    let mut ar_ddt = hsum(ar_ddt);
+    if !SERIES && D::POWF && late.iter().any(|&b| b) {
+        ar_ddt += ddt_beyond_series::<D, MAP, TWO_D>(base, ddt_value, ddt, fi, chunks);
+    }
+    let sums = Sums {
+        ace: ace.map(hsum),
+        ar: hsum(ar),
+        ar_ddt,
+        near_bound: any.iter().any(|&b| b),
+        visc_dt: vd.iter().fold(0.0f32, |m, &x| m.max(x)),
+    };
+    (sums, m.reduce::<C, TWO_D>())
+}
+
+/// The moment sums of fluid particle i over its pairs (`chunks`) alone, as
+/// [`corrected_lanes`] sums them: the coefficients of an evaluation that has none carried.
+#[inline(always)]
+fn moment_lanes<C: Correction, const MAP: bool, const TWO_D: bool>(
+    fi: &Focal,
+    chunks: &[Chunk],
+) -> MomentSums {
+    let mut m = SumLanes::default();
+    for ch in chunks {
+        for t in 0..L {
+            let (dx, _, _, w, _, _, fr) = lane_geo::<MAP, TWO_D>(fi, ch, t);
+            let v = ch.mass[t] * ch.inv_rho[t];
+            m.add::<C, TWO_D>(t, w * v, [v * fr[0], v * fr[1], v * fr[2]], dx);
+        }
+    }
+    m.reduce::<C, TWO_D>()
 }
 
 /// Whether `pow1p_minus1` takes its series for the pair's x = DDTgz·Δz (the scalar test).
@@ -551,4 +700,106 @@ fn bound_base<const MAP: bool, const TWO_D: bool>(fi: &Focal, chunks: &[Chunk]) 
 #[inline(never)]
 fn bound_avx2<const MAP: bool, const TWO_D: bool>(fi: &Focal, chunks: &[Chunk]) -> f32 {
     bound_lanes::<MAP, TWO_D>(fi, chunks)
+}
+
+/// [`corrected_lanes`] in the form `avx2` (see [`fluid_on`]); `kc` from
+/// [`Lanes::gather`] with `WITH_K` and the same `two_d`.
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub(super) fn corrected_on<D: Ddt, C: Correction, const MAP: bool, const SERIES: bool>(
+    avx2: bool,
+    two_d: bool,
+    base: &PairConsts,
+    ddt_value: f32,
+    ddt: &D,
+    fi: &Focal,
+    chunks: &[Chunk],
+    kc: &[KChunk],
+) -> (Sums, MomentSums) {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: `avx2` is set only where the CPU was detected to have avx2 and fma.
+        return unsafe {
+            if two_d {
+                corrected_avx2::<D, C, MAP, true, SERIES>(base, ddt_value, ddt, fi, chunks, kc)
+            } else {
+                corrected_avx2::<D, C, MAP, false, SERIES>(base, ddt_value, ddt, fi, chunks, kc)
+            }
+        };
+    }
+    if two_d {
+        corrected_base::<D, C, MAP, true, SERIES>(base, ddt_value, ddt, fi, chunks, kc)
+    } else {
+        corrected_base::<D, C, MAP, false, SERIES>(base, ddt_value, ddt, fi, chunks, kc)
+    }
+}
+
+#[inline(never)]
+fn corrected_base<D: Ddt, C: Correction, const MAP: bool, const TWO_D: bool, const SERIES: bool>(
+    base: &PairConsts,
+    ddt_value: f32,
+    ddt: &D,
+    fi: &Focal,
+    chunks: &[Chunk],
+    kc: &[KChunk],
+) -> (Sums, MomentSums) {
+    corrected_lanes::<D, C, MAP, TWO_D, SERIES>(base, ddt_value, ddt, fi, chunks, kc)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline(never)]
+fn corrected_avx2<D: Ddt, C: Correction, const MAP: bool, const TWO_D: bool, const SERIES: bool>(
+    base: &PairConsts,
+    ddt_value: f32,
+    ddt: &D,
+    fi: &Focal,
+    chunks: &[Chunk],
+    kc: &[KChunk],
+) -> (Sums, MomentSums) {
+    corrected_lanes::<D, C, MAP, TWO_D, SERIES>(base, ddt_value, ddt, fi, chunks, kc)
+}
+
+/// [`moment_lanes`] in the form `avx2` (see [`fluid_on`]).
+#[inline(always)]
+pub(super) fn moments_on<C: Correction, const MAP: bool>(
+    avx2: bool,
+    two_d: bool,
+    fi: &Focal,
+    chunks: &[Chunk],
+) -> MomentSums {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        // SAFETY: `avx2` is set only where the CPU was detected to have avx2 and fma.
+        return unsafe {
+            if two_d {
+                moments_avx2::<C, MAP, true>(fi, chunks)
+            } else {
+                moments_avx2::<C, MAP, false>(fi, chunks)
+            }
+        };
+    }
+    if two_d {
+        moments_base::<C, MAP, true>(fi, chunks)
+    } else {
+        moments_base::<C, MAP, false>(fi, chunks)
+    }
+}
+
+#[inline(never)]
+fn moments_base<C: Correction, const MAP: bool, const TWO_D: bool>(
+    fi: &Focal,
+    chunks: &[Chunk],
+) -> MomentSums {
+    moment_lanes::<C, MAP, TWO_D>(fi, chunks)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline(never)]
+fn moments_avx2<C: Correction, const MAP: bool, const TWO_D: bool>(
+    fi: &Focal,
+    chunks: &[Chunk],
+) -> MomentSums {
+    moment_lanes::<C, MAP, TWO_D>(fi, chunks)
 }

@@ -25,7 +25,7 @@ use crate::error::{Error, Result};
 use crate::kgc::blend;
 use crate::kgc::correction::{Correction, Kgc1, Kgc2, NoKgc};
 use crate::kgc::gradient::Coeffs32;
-use crate::kgc::moments::Moments;
+use crate::kgc::lanes::MomentSums;
 use crate::kgc::pressure::pressure_pair;
 use crate::sph::cells::{CellGrid, CellRanges, for_neighbour_rows};
 use crate::sph::config::{KernelKind, RunConfig, StepAlgorithm, ViscoKind};
@@ -442,34 +442,12 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                 )
             })
             .collect();
-        // With KGC, every particle's blended coefficients: the conservative pressure term of
-        // a pair needs those of both particles (docs/vr.md §8, src/kgc/pressure.rs). Those of
-        // the previous evaluation where it left them (docs/kgc.md §8.3), else a pass first.
-        let first;
-        let kgc: &[Coeffs32] = if !C::ENABLED || self.kgc_lag.len() == np {
-            &self.kgc_lag
-        } else {
-            first = (0..np)
-                .into_par_iter()
-                .map_init(Vec::<VrPair>::new, |pairs, i| {
-                    if i < npb {
-                        return Coeffs32::IDENTITY;
-                    }
-                    let c = grid.coords(self.p.pos[i]);
-                    let g = &grids[reach_of(self.h[i]).min(grids.len() - 1)];
-                    self.gather_pairs::<MAP>(i, g, &ranges, &order, c, pairs);
-                    self.kgc_coeffs(i, pairs, &inv_rho)
-                })
-                .collect::<Vec<Coeffs32>>();
-            &first
-        };
         // The pair constants that do not depend on h̄.
         let base = pair_base(&ph);
-        // The lanes (src/vr/lanes.rs) for every particle whose pairs take the uncorrected
-        // terms.
+        // The lanes (src/vr/lanes.rs) unless the scalar loop is asked for.
         let lanes_ok = self.pair_path != PairPath::Scalar;
         let avx2 = self.pair_path == PairPath::Auto && crate::sph::interaction::has_avx2_fma();
-        let nb = lanes::Nb {
+        let nb0 = lanes::Nb {
             pos: &self.p.pos,
             vel: &self.p.vel,
             rhop: &self.p.rhop,
@@ -479,6 +457,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             press: &press,
             inv_rho: &inv_rho,
             rate: &rate,
+            kgc: &[],
             npb,
         };
         let sorted = if lanes_ok {
@@ -486,6 +465,52 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
         } else {
             lanes::Sorted::new(&[], &[], &[])
         };
+        // What the lanes read of the focal particle i.
+        let focal = |i: usize, kgc: Coeffs32| lanes::Focal {
+            vel: self.p.vel[i],
+            rho: self.p.rhop[i],
+            h: self.h[i],
+            gh: self.grad_h[i],
+            rate_h: if MAP { rate[i].0 } else { 0.0 },
+            press: press[i],
+            inv_rho: inv_rho[i],
+            inv_mass: 1.0 / self.mass[i],
+            kgc,
+        };
+        // With KGC, every particle's blended coefficients: the conservative pressure term of
+        // a pair needs those of both particles (docs/vr.md §8, src/kgc/pressure.rs). Those of
+        // the previous evaluation where it left them (docs/kgc.md §8.3), else a pass first.
+        let first;
+        let kgc: &[Coeffs32] = if !C::ENABLED || self.kgc_lag.len() == np {
+            &self.kgc_lag
+        } else {
+            first = (0..np)
+                .into_par_iter()
+                .map_init(
+                    || (Vec::<VrPair>::new(), lanes::Lanes::default()),
+                    |(pairs, ln), i| {
+                        if i < npb {
+                            return Coeffs32::IDENTITY;
+                        }
+                        let c = grid.coords(self.p.pos[i]);
+                        let g = &grids[reach_of(self.h[i]).min(grids.len() - 1)];
+                        if lanes_ok {
+                            let (chunks, _) = ln.gather::<MAP, false, false>(
+                                &nb0, &sorted, i, g, &ranges, &order, c,
+                            );
+                            let fi = focal(i, Coeffs32::IDENTITY);
+                            let s = lanes::moments_on::<C, MAP>(avx2, two_d, &fi, chunks);
+                            self.coeffs_of(i, &s, &inv_rho)
+                        } else {
+                            self.gather_pairs::<MAP>(i, g, &ranges, &order, c, pairs);
+                            self.kgc_coeffs(i, pairs, &inv_rho)
+                        }
+                    },
+                )
+                .collect::<Vec<Coeffs32>>();
+            &first
+        };
+        let nb = lanes::Nb { kgc, ..nb0 };
         let res: Vec<([f32; 3], f32, f32, Coeffs32)> = (0..np)
             .into_par_iter()
             .map_init(
@@ -610,9 +635,31 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                             }
                         }
                     };
-                    if C::ENABLED && fluid_i {
-                        // KGC (docs/vr.md §8): the pairs gathered, then the pair terms with the
-                        // coefficients of this evaluation.
+                    if C::ENABLED && fluid_i && lanes_ok {
+                        // KGC in lanes (docs/vr.md §8): the pair terms with the coefficients of
+                        // this evaluation, and i's moment sums at this state for the next.
+                        let fi = focal(i, kgc[i]);
+                        let (chunks, kc) = if two_d {
+                            ln.gather::<MAP, true, true>(&nb, &sorted, i, g, &ranges, &order, c)
+                        } else {
+                            ln.gather::<MAP, true, false>(&nb, &sorted, i, g, &ranges, &order, c)
+                        };
+                        let (s, m) = lanes::corrected_on::<D, C, MAP, SERIES>(
+                            avx2,
+                            two_d,
+                            &base,
+                            ph.ddt_value,
+                            &self.ddt,
+                            &fi,
+                            chunks,
+                            kc,
+                        );
+                        (ace, ar, ar_ddt) = (s.ace, s.ar, s.ar_ddt);
+                        (near_bound, visc_dt) = (s.near_bound, s.visc_dt);
+                        next = self.coeffs_of(i, &m, &inv_rho);
+                    } else if C::ENABLED && fluid_i {
+                        // KGC in the scalar loop: the pairs gathered, then the pair terms with
+                        // the coefficients of this evaluation.
                         self.gather_pairs::<MAP>(i, g, &ranges, &order, c, pairs);
                         let k = kgc[i];
                         for q in pairs.iter() {
@@ -622,17 +669,9 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                         // evaluation.
                         next = self.kgc_coeffs(i, pairs, &inv_rho);
                     } else if lanes_ok {
-                        let fi = lanes::Focal {
-                            vel: vi,
-                            rho: rhoi,
-                            h: hi_,
-                            gh: ghi,
-                            rate_h: if MAP { rate[i].0 } else { 0.0 },
-                            press: press[i],
-                            inv_rho: inv_rho_i,
-                            inv_mass: inv_mass_i,
-                        };
-                        let chunks = ln.gather::<MAP>(&nb, &sorted, i, g, &ranges, &order, c);
+                        let fi = focal(i, Coeffs32::IDENTITY);
+                        let (chunks, _) =
+                            ln.gather::<MAP, false, false>(&nb, &sorted, i, g, &ranges, &order, c);
                         if fluid_i {
                             let s = lanes::fluid_on::<D, MAP, SERIES>(
                                 avx2,
@@ -746,6 +785,23 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
     /// V_i W(0, h_i); the coefficients of src/kgc/gradient.rs; the free-surface blend of
     /// src/kgc/blend.rs.
     fn kgc_coeffs(&self, i: usize, pairs: &[VrPair], inv_rho: &[f32]) -> Coeffs32 {
+        let mut s = MomentSums::default();
+        for q in pairs {
+            // V_j W and V_j ∇̄W_ij, in single precision as the lanes sum them.
+            let v = self.mass[q.j as usize] * inv_rho[q.j as usize];
+            let vg = [v * q.fr[0], v * q.fr[1], v * q.fr[2]];
+            if self.phys.two_d {
+                s.add::<C, true>(q.w * v, vg, q.dx);
+            } else {
+                s.add::<C, false>(q.w * v, vg, q.dx);
+            }
+        }
+        self.coeffs_of(i, &s, inv_rho)
+    }
+
+    /// The blended coefficients of fluid particle i from its moment sums `s` (over its
+    /// pairs; the focal point V_i W(0, h_i) added here).
+    fn coeffs_of(&self, i: usize, s: &MomentSums, inv_rho: &[f32]) -> Coeffs32 {
         let Some(order) = C::ORDER else {
             return Coeffs32::default();
         };
@@ -753,19 +809,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
         let axes = [true, !two_d, true];
         let h = self.h[i];
         let w0 = wendland_pair(0.0, 0.0, h, two_d).0 as f64;
-        let mut m = Moments::focal((self.mass[i] * inv_rho[i]) as f64, w0);
-        for q in pairs {
-            let j = q.j as usize;
-            let v = (self.mass[j] * inv_rho[j]) as f64;
-            let grad = q.fr.map(|g| g as f64);
-            // r = x_j − x_i.
-            let r = q.dx.map(|d| -d as f64);
-            if C::SECOND {
-                m.add::<true>(v, q.w as f64, grad, r);
-            } else {
-                m.add::<false>(v, q.w as f64, grad, r);
-            }
-        }
+        let m = s.moments::<C>(axes, (self.mass[i] * inv_rho[i]) as f64, w0);
         blend::solver_coeffs(&m, order, axes, h as f64)
     }
 
@@ -1588,6 +1632,102 @@ mod tests {
             check(&basin_2d, 1.0, scheme, false, false);
             check(&basin_3d, 2.0, scheme, true, true);
             check(&still, 0.05, scheme, true, false);
+        }
+    }
+
+    /// The corrected lanes (KGC 1 and 2) are the scalar corrected loop (docs/vr.md §8.1): the
+    /// coefficients of the pass before the pair terms and those left for the next evaluation
+    /// equal the scalar ones up to the order of the moment sums, and with the same carried
+    /// coefficients the accelerations and density rates equal the scalar ones up to the order
+    /// of the pair sums. Both schemes, the refined basins in 2D and 3D, on a state with a
+    /// density perturbation and a velocity field.
+    #[test]
+    fn corrected_lanes_are_the_scalar_corrected_loop() {
+        use super::{PairPath, VrRun, VrSim};
+        use crate::kgc::correction::{Correction, Kgc1, Kgc2};
+        use crate::sph::physics::Fourtakas;
+        use crate::vr::scheme::VrScheme;
+        fn check<C: Correction>(def: &str, dp: f64, scheme: VrScheme) {
+            let def = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(def);
+            let opts = crate::case::LoadOptions { dp: Some(dp) };
+            let case = crate::case::CaseDef::load(&def, &opts).unwrap();
+            let v = crate::vr::generate::generate_eulerian(&case).unwrap();
+            let (mut st, _) = VrRun::start(&case, &v).unwrap();
+            st.scheme = scheme;
+            let mut sim = VrSim::<Fourtakas, C>::new(st, Fourtakas).unwrap();
+            for i in sim.p.npb..sim.p.len() {
+                let x = sim.p.pos[i];
+                sim.p.rhop[i] *= 1.0 + 0.02 * (0.7 * x[0] + 0.3 * x[2]).sin() as f32;
+                sim.p.vel[i] = [
+                    (0.3 * x[2]).sin() as f32,
+                    if sim.phys.two_d {
+                        0.0
+                    } else {
+                        0.2 * (0.5 * x[0]).cos() as f32
+                    },
+                    (0.4 * x[0]).cos() as f32,
+                ];
+            }
+            let what = format!("{} {scheme:?} order {:?}", def.display(), C::ORDER);
+            let npb = sim.p.npb;
+            fn run<C: Correction>(
+                sim: &mut VrSim<Fourtakas, C>,
+                path: PairPath,
+                carried: &[crate::kgc::gradient::Coeffs32],
+            ) -> super::Rates {
+                sim.pair_path = path;
+                sim.kgc_lag = carried.to_vec();
+                sim.rates()
+            }
+            // The pass (no carried coefficients), then the same state with the scalar
+            // coefficients carried.
+            let scalar_pass = run(&mut sim, PairPath::Scalar, &[]);
+            let carried = scalar_pass.kgc_next.clone();
+            let scalar = run(&mut sim, PairPath::Scalar, &carried);
+            for path in [PairPath::Auto, PairPath::BatchBaseline] {
+                let pass = run(&mut sim, path, &[]);
+                let lanes = run(&mut sim, path, &carried);
+                // The coefficients: ñ ≈ 1 and |ã| h ≲ 1, sums of some 30-100 moment terms in
+                // another order, f32 (measured below 1e-5 absolute); a missing or wrong
+                // moment term (the focal point, a neighbour kind, ∇̄W's grad-h part) moves
+                // them by 1e-2 or more.
+                let mut dk = 0.0f32;
+                for i in npb..sim.p.len() {
+                    let h = sim.h[i];
+                    for k in 0..3 {
+                        for (a, b) in [(&pass, &scalar_pass), (&lanes, &scalar)] {
+                            let (ka, kb) = (a.kgc_next[i], b.kgc_next[i]);
+                            dk = dk.max((ka.n[k] - kb.n[k]).abs());
+                            dk = dk.max((ka.a[k] - kb.a[k]).abs() * h);
+                        }
+                    }
+                }
+                eprintln!("{what} {path:?}: max coefficient difference {dk:e}");
+                assert!(dk <= 1e-4, "{what} {path:?}: coefficients differ by {dk}");
+                let (mut da, mut sa, mut dr, mut sr) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
+                for i in npb..sim.p.len() {
+                    for k in 0..3 {
+                        da = da.max((lanes.ace[i][k] - scalar.ace[i][k]).abs());
+                        sa = sa.max(scalar.ace[i][k].abs());
+                    }
+                    dr = dr.max((lanes.ar[i] - scalar.ar[i]).abs());
+                    sr = sr.max(scalar.ar[i].abs());
+                }
+                eprintln!("{what} {path:?}: max |Δace| {da:e} of {sa}, max |Δar| {dr:e} of {sr}");
+                // As in `lanes_are_the_scalar_pair_loop`: the same terms in another order, of
+                // the f32 rounding of sums of terms up to about ten times the result; a
+                // wrong or missing term is of the order of the field itself.
+                assert!(da <= 1e-5 * sa, "{what} {path:?}: ace {da} of {sa}");
+                assert!(dr <= 1e-5 * sr, "{what} {path:?}: ar {dr} of {sr}");
+                assert!(da > 0.0 || dr > 0.0, "{what} {path:?}: bitwise equal");
+                assert_eq!(lanes.visc_dt, scalar.visc_dt, "{what} {path:?}: dt term");
+            }
+        }
+        for scheme in [VrScheme::Eulerian, VrScheme::Lagrangian] {
+            check::<Kgc1>("xml_cases/StillWaterVR2D_Def.xml", 1.0, scheme);
+            check::<Kgc2>("xml_cases/StillWaterVR2D_Def.xml", 1.0, scheme);
+            check::<Kgc1>("xml_cases/StillWaterVR3D_Def.xml", 2.0, scheme);
+            check::<Kgc2>("xml_cases/StillWaterVR3D_Def.xml", 2.0, scheme);
         }
     }
 
