@@ -44,11 +44,21 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             return;
         };
         let npb = self.p.npb;
+        if npb == 0 {
+            return;
+        }
         let two_d = self.phys.two_d;
         let rho0 = self.phys.rhop0 as f64;
         let fluid = &self.p.pos[npb..];
-        // Cells of the largest support, so that the ghost node's 2h_b is within one cell.
-        let cells = CellList::new(fluid, 2.0 * self.map.h_max(), two_d);
+        // Cells per level of the wall particles' supports (`support_levels`): each ghost node
+        // walks the cells of the smallest level that holds its 2h_b, not those of the
+        // largest support (about ten candidates per fluid particle within 2h_b in the fine
+        // part of a dpratio-2 case, docs/vr.md §3.7).
+        let radii = support_levels(&self.h[..npb]);
+        let lists: Vec<CellList> = radii
+            .iter()
+            .map(|&r| CellList::new(fluid, r, two_d))
+            .collect();
         let (h, mass) = (&self.h, &self.mass);
         set_wall_densities(
             &mut self.p.rhop,
@@ -60,8 +70,9 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             rho0,
             |g| g,
             |rhop, pos, b, g| {
+                let level = radii.iter().position(|&r| r >= 2.0 * h[b] as f64);
                 let walk = FluidAround {
-                    cells: &cells,
+                    cells: &lists[level.unwrap_or(radii.len() - 1)],
                     pos,
                     rhop,
                     mass,
@@ -75,6 +86,22 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             },
         );
     }
+}
+
+/// The cell sizes of the mDBC pass for wall particles of smoothing lengths `h_wall`: 2h_max,
+/// then halved while it stays at least 2h_min (2h_max / 2^k, k = 0, 1, ...), smallest first;
+/// each level holds the supports 2h_b up to its size. One level where all walls share one h
+/// (or there are none).
+fn support_levels(h_wall: &[f32]) -> Vec<f64> {
+    let (lo, hi) = h_wall.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &h| {
+        (lo.min(h as f64), hi.max(h as f64))
+    });
+    let mut radii = vec![2.0 * hi];
+    while radii.len() < 8 && radii[radii.len() - 1] * 0.5 >= 2.0 * lo {
+        radii.push(radii[radii.len() - 1] * 0.5);
+    }
+    radii.reverse();
+    radii
 }
 
 /// What the walk over the fluid around a ghost node reads (`cells`: the fluid positions from
@@ -115,6 +142,112 @@ mod tests {
     use crate::vr::map::ResolutionMap;
     use crate::vr::scheme::VrScheme;
     use crate::vr::solver::{VrPhysics, VrStart};
+
+    /// The walk of each wall particle over the cells of its level gives the sums of every
+    /// fluid particle within its 2h_b, as a walk over all the fluid does (here a non-linear
+    /// density, where a missed or extra neighbour changes the extrapolated value): wall
+    /// particles of two smoothing lengths over a fluid of two spacings, 2D and 3D.
+    #[test]
+    fn walks_per_level_see_the_whole_support() {
+        for two_d in [true, false] {
+            let rho = |q: [f64; 3]| {
+                1000.0 + 4.0 * q[0] - 30.0 * q[2] + 20.0 * (9.0 * q[0]).sin() * (7.0 * q[2]).cos()
+            };
+            let (h_wall, ghosts): (Vec<f32>, Vec<[f64; 3]>) = [
+                (0.045f32, [-0.3, 0.1, 0.05]),
+                (0.045, [-0.02, 0.0, 0.04]),
+                (0.09, [0.03, -0.1, 0.1]),
+                (0.09, [0.3, 0.05, 0.08]),
+            ]
+            .into_iter()
+            .map(|(h, g): (f32, [f64; 3])| (h, [g[0], if two_d { 0.0 } else { g[1] }, g[2]]))
+            .unzip();
+            let npb = h_wall.len();
+            let mut pos = vec![[0.0; 3]; npb];
+            let mut mass = vec![0.0f32; npb];
+            let dim = if two_d { 2 } else { 3 };
+            for (x0, x1, dp) in [(-0.6, 0.0, 0.025), (0.0, 0.6, 0.05)] {
+                let nx = ((x1 - x0) / dp) as i64;
+                let ny = if two_d { 1 } else { (0.6 / dp) as i64 };
+                for ix in 0..nx {
+                    for iy in 0..ny {
+                        for iz in 0..(0.3 / dp) as i64 {
+                            let y = if two_d {
+                                0.0
+                            } else {
+                                -0.3 + (iy as f64 + 0.5) * dp
+                            };
+                            pos.push([x0 + (ix as f64 + 0.5) * dp, y, (iz as f64 + 0.5) * dp]);
+                            mass.push((1000.0 * f64::powi(dp, dim)) as f32);
+                        }
+                    }
+                }
+            }
+            let rhop: Vec<f32> = pos.iter().map(|&q| rho(q) as f32).collect();
+            let fluid = &pos[npb..];
+            let radii = support_levels(&h_wall);
+            assert_eq!(radii, vec![2.0 * 0.045f32 as f64, 2.0 * 0.09f32 as f64]);
+            let lists: Vec<CellList> = radii
+                .iter()
+                .map(|&r| CellList::new(fluid, r, two_d))
+                .collect();
+            let all = CellList::new(fluid, 10.0, two_d);
+            let walk = |cells| FluidAround {
+                cells,
+                pos: &pos,
+                rhop: &rhop,
+                mass: &mass,
+                npb,
+            };
+            for (b, (&h, &g)) in h_wall.iter().zip(&ghosts).enumerate() {
+                let level = radii.iter().position(|&r| r >= 2.0 * h as f64).unwrap();
+                assert_eq!(level, usize::from(h > 0.05), "wall {b}: level");
+                let d = [0.0, 0.0, -0.05];
+                let (sums, brute) = if two_d {
+                    (
+                        walk(&lists[level]).sums::<true>(g, h),
+                        walk(&all).sums::<true>(g, h),
+                    )
+                } else {
+                    (
+                        walk(&lists[level]).sums::<false>(g, h),
+                        walk(&all).sums::<false>(g, h),
+                    )
+                };
+                let (got, want) = (
+                    sums.density(two_d, d, 1000.0).0,
+                    brute.density(two_d, d, 1000.0).0,
+                );
+                // The same terms in another order (f64 sums of some 20-60 terms).
+                assert!(
+                    (got - want).abs() < 1e-9 * want,
+                    "two_d {two_d} wall {b}: {got} vs {want}"
+                );
+                // And the field is not linear there (an extrapolation from a subset of the
+                // support would differ).
+                assert!(
+                    (want - rho(g)).abs() > 1e-6,
+                    "two_d {two_d} wall {b}: linear"
+                );
+            }
+        }
+    }
+
+    /// The levels: 2h_max halved while at least 2h_min, smallest first; every wall h has a
+    /// level that holds its support (and the smallest such level is at most twice it).
+    #[test]
+    fn support_levels_hold_every_wall_support() {
+        assert_eq!(support_levels(&[1.0]), vec![2.0]);
+        assert_eq!(support_levels(&[0.5, 1.0, 0.7]), vec![1.0, 2.0]);
+        assert_eq!(support_levels(&[0.25, 1.0]), vec![0.5, 1.0, 2.0]);
+        let hs = [0.3f32, 0.31, 0.45, 0.6, 0.61, 1.0];
+        let radii = support_levels(&hs);
+        assert_eq!(radii, vec![1.0, 2.0]);
+        for h in hs {
+            let r = radii.iter().find(|&&r| r >= 2.0 * h as f64).unwrap();
+            assert!(*r < 4.0 * h as f64, "{h}: level {r}");
+        }
+    }
 
     /// The ghost-node extrapolation is exact for a density linear in space on a fluid whose
     /// spacing, mass and h change across a band (2D and 3D): the first-order consistency of the
