@@ -344,8 +344,7 @@ struct FluidAcc {
 impl FluidAcc {
     /// Lane t's artificial viscosity, dt term, density diffusion (fluid neighbours) and, with
     /// `MAP`, S_ME; `geo` = (x_ij, r², h̄_ij, W, ∇̄W_ij), `dv` = v_i − v_j, `vdot` = v_ij·x_ij.
-    // The lane index t reads every field of the chunk: a plain index loop is what vectorises.
-    #[allow(clippy::too_many_arguments, clippy::needless_range_loop)]
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn rest<D: Ddt, const MAP: bool, const SERIES: bool>(
         &mut self,
@@ -428,7 +427,6 @@ impl FluidAcc {
 /// viscosity, S_ME with `MAP`), continuity (with the grad-h term and S_CE with `MAP`), the
 /// density diffusion of fluid neighbours (the series form) and the dt term (docs/vr.md
 /// §3.2-3.4).
-#[allow(clippy::needless_range_loop)]
 #[inline(always)]
 fn fluid_lanes<D: Ddt, const MAP: bool, const TWO_D: bool, const SERIES: bool>(
     base: &PairConsts,
@@ -477,7 +475,6 @@ fn fluid_lanes<D: Ddt, const MAP: bool, const TWO_D: bool, const SERIES: bool>(
 /// m_j (p_i Gᵠ_ij − p_j Gᵠ_ji)/(ρ_i ρ_j) of src/kgc/pressure.rs, the uncorrected viscosity,
 /// density diffusion and S_ME of [`fluid_lanes`]; and the moment sums of i at this state
 /// (V_j = m_j/ρ_j, W(r, h̄_ij), ∇̄W_ij) for its next coefficients.
-#[allow(clippy::needless_range_loop)]
 #[inline(always)]
 fn corrected_lanes<
     D: Ddt,
