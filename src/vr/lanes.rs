@@ -327,102 +327,6 @@ fn lane_geo<const MAP: bool, const TWO_D: bool>(
     (dx, r2, hb, w, fac, dwdh, fr)
 }
 
-/// The lane accumulators of a fluid particle's loop, and the pair terms that its uncorrected
-/// ([`fluid_lanes`]) and corrected ([`corrected_lanes`]) forms share.
-#[derive(Default)]
-struct FluidAcc {
-    ace: [[f32; L]; 3],
-    ar: [f32; L],
-    ar_ddt: [f32; L],
-    vd: [f32; L],
-    /// Lanes that met a boundary neighbour (the DDT's boundary rule).
-    any: [bool; L],
-    /// Lanes with a DDT pair beyond the series (left to [`ddt_beyond_series`]).
-    late: [bool; L],
-}
-
-impl FluidAcc {
-    /// Lane t's artificial viscosity, dt term, density diffusion (fluid neighbours) and, with
-    /// `MAP`, S_ME; `geo` = (x_ij, r², h̄_ij, W, ∇̄W_ij), `dv` = v_i − v_j, `vdot` = v_ij·x_ij.
-    #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
-    fn rest<D: Ddt, const MAP: bool, const SERIES: bool>(
-        &mut self,
-        base: &PairConsts,
-        ddt_value: f32,
-        ddt: &D,
-        fi: &Focal,
-        ch: &Chunk,
-        t: usize,
-        geo: ([f32; 3], f32, f32, f32, [f32; 3]),
-        dv: [f32; 3],
-        vdot: f32,
-    ) {
-        let (dx, r2, hb, w, fr) = geo;
-        let (mj, rhoj, inv_rho_j) = (ch.mass[t], ch.rhop[t], ch.inv_rho[t]);
-        let bound_j = ch.bound[t];
-        let (pc, pair) = pair_of(
-            base, ddt_value, hb, dx, r2, fr, dv, vdot, fi.rho, rhoj, inv_rho_j, mj,
-        );
-        let visco = if bound_j {
-            pc.visco_bound
-        } else {
-            pc.visco_fluid
-        };
-        let av = Artificial.ace(&pc, visco, &pair);
-        for a in 0..3 {
-            self.ace[a][t] += av[a];
-        }
-        self.vd[t] = self.vd[t].max(hb * vdot.abs() * pair.inv_r2eta);
-        if D::ENABLED {
-            self.any[t] |= bound_j;
-            let term = if SERIES || !D::POWF {
-                keep_if(!bound_j, ddt.term_series(&pc, &pair, dx[2]))
-            } else {
-                // The series where `pow1p_minus1` takes it; the other pairs are left to
-                // `ddt_beyond_series` (their `powf` has no lane form).
-                let ok = series_holds(base, dx[2]);
-                self.late[t] |= !bound_j && !ok;
-                keep_if(!bound_j && ok, ddt.term_series(&pc, &pair, dx[2]))
-            };
-            self.ar_ddt[t] += term;
-        }
-        if MAP {
-            // S_ME; a boundary neighbour's rate v_j·∇m_j is zero, so its term is an exact
-            // zero, as the scalar loop's skip.
-            let s = -(mj * inv_rho_j) * ch.rate_m[t] * w * fi.inv_mass;
-            let vj = [ch.vel[0][t], ch.vel[1][t], ch.vel[2][t]];
-            for a in 0..3 {
-                self.ace[a][t] += s * vj[a];
-            }
-        }
-    }
-
-    /// The particle's sums: the lanes added in the fixed tree, the DDT pairs beyond the series
-    /// added in the scalar form.
-    #[inline(always)]
-    fn finish<D: Ddt, const MAP: bool, const TWO_D: bool, const SERIES: bool>(
-        self,
-        base: &PairConsts,
-        ddt_value: f32,
-        ddt: &D,
-        fi: &Focal,
-        chunks: &[Chunk],
-    ) -> Sums {
-        let mut ar_ddt = hsum(self.ar_ddt);
-        if !SERIES && D::POWF && self.late.iter().any(|&b| b) {
-            ar_ddt += ddt_beyond_series::<D, MAP, TWO_D>(base, ddt_value, ddt, fi, chunks);
-        }
-        Sums {
-            ace: self.ace.map(hsum),
-            ar: hsum(self.ar),
-            ar_ddt,
-            near_bound: self.any.iter().any(|&b| b),
-            visc_dt: self.vd.iter().fold(0.0f32, |m, &x| m.max(x)),
-        }
-    }
-}
-
 /// The sums of fluid particle i over its pairs (`chunks`): momentum (pressure, artificial
 /// viscosity, S_ME with `MAP`), continuity (with the grad-h term and S_CE with `MAP`), the
 /// density diffusion of fluid neighbours (the series form) and the dt term (docs/vr.md
@@ -435,37 +339,77 @@ fn fluid_lanes<D: Ddt, const MAP: bool, const TWO_D: bool, const SERIES: bool>(
     fi: &Focal,
     chunks: &[Chunk],
 ) -> Sums {
-    let mut acc = FluidAcc::default();
+    let mut ace = [[0.0f32; L]; 3];
+    let mut ar = [0.0f32; L];
+    let mut ar_ddt = [0.0f32; L];
+    let mut vd = [0.0f32; L];
+    let mut any = [false; L];
+    let mut late = [false; L];
     let vi = fi.vel;
     for ch in chunks {
         for t in 0..L {
             let (dx, r2, hb, w, fac, dwdh, fr) = lane_geo::<MAP, TWO_D>(fi, ch, t);
             let vj = [ch.vel[0][t], ch.vel[1][t], ch.vel[2][t]];
             let dv = [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]];
-            let mj = ch.mass[t];
+            let (mj, rhoj) = (ch.mass[t], ch.rhop[t]);
             let vdot = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
             let vgm = ch.rate_m[t];
             let vgh = fi.rate_h + ch.rate_h[t];
-            acc.ar[t] += continuity_term::<MAP>(mj, fac, vdot, dwdh, vgh, vgm, w);
-            let rr = fi.inv_rho * ch.inv_rho[t];
+            ar[t] += continuity_term::<MAP>(mj, fac, vdot, dwdh, vgh, vgm, w);
+            let inv_rho_j = ch.inv_rho[t];
+            let rr = fi.inv_rho * inv_rho_j;
             let pfac = -mj * (fi.press + ch.press[t]) * rr;
             for a in 0..3 {
-                acc.ace[a][t] += pfac * fr[a];
+                ace[a][t] += pfac * fr[a];
             }
-            acc.rest::<D, MAP, SERIES>(
-                base,
-                ddt_value,
-                ddt,
-                fi,
-                ch,
-                t,
-                (dx, r2, hb, w, fr),
-                dv,
-                vdot,
+            let bound_j = ch.bound[t];
+            let (pc, pair) = pair_of(
+                base, ddt_value, hb, dx, r2, fr, dv, vdot, fi.rho, rhoj, inv_rho_j, mj,
             );
+            let visco = if bound_j {
+                pc.visco_bound
+            } else {
+                pc.visco_fluid
+            };
+            let av = Artificial.ace(&pc, visco, &pair);
+            for a in 0..3 {
+                ace[a][t] += av[a];
+            }
+            vd[t] = vd[t].max(hb * vdot.abs() * pair.inv_r2eta);
+            if D::ENABLED {
+                any[t] |= bound_j;
+                let term = if SERIES || !D::POWF {
+                    keep_if(!bound_j, ddt.term_series(&pc, &pair, dx[2]))
+                } else {
+                    // The series where `pow1p_minus1` takes it; the other pairs are left to
+                    // `ddt_beyond_series` (their `powf` has no lane form).
+                    let ok = series_holds(base, dx[2]);
+                    late[t] |= !bound_j && !ok;
+                    keep_if(!bound_j && ok, ddt.term_series(&pc, &pair, dx[2]))
+                };
+                ar_ddt[t] += term;
+            }
+            if MAP {
+                // S_ME; a boundary neighbour's rate v_j·∇m_j is zero, so its term is an exact
+                // zero, as the scalar loop's skip.
+                let s = -(mj * inv_rho_j) * vgm * w * fi.inv_mass;
+                for a in 0..3 {
+                    ace[a][t] += s * vj[a];
+                }
+            }
         }
     }
-    acc.finish::<D, MAP, TWO_D, SERIES>(base, ddt_value, ddt, fi, chunks)
+    let mut ar_ddt = hsum(ar_ddt);
+    if !SERIES && D::POWF && late.iter().any(|&b| b) {
+        ar_ddt += ddt_beyond_series::<D, MAP, TWO_D>(base, ddt_value, ddt, fi, chunks);
+    }
+    Sums {
+        ace: ace.map(hsum),
+        ar: hsum(ar),
+        ar_ddt,
+        near_bound: any.iter().any(|&b| b),
+        visc_dt: vd.iter().fold(0.0f32, |m, &x| m.max(x)),
+    }
 }
 
 /// The sums of KGC-corrected fluid particle i over its pairs (`chunks`, the neighbours'
@@ -490,7 +434,12 @@ fn corrected_lanes<
     chunks: &[Chunk],
     kc: &[KChunk],
 ) -> (Sums, MomentSums) {
-    let mut acc = FluidAcc::default();
+    let mut ace = [[0.0f32; L]; 3];
+    let mut ar = [0.0f32; L];
+    let mut ar_ddt = [0.0f32; L];
+    let mut vd = [0.0f32; L];
+    let mut any = [false; L];
+    let mut late = [false; L];
     let mut m = SumLanes::default();
     let (vi, ki, ghi) = (fi.vel, &fi.kgc, fi.gh);
     for (ch, kc) in chunks.iter().zip(kc) {
@@ -498,7 +447,8 @@ fn corrected_lanes<
             let (dx, r2, hb, w, _, dwdh, fr) = lane_geo::<MAP, TWO_D>(fi, ch, t);
             let vj = [ch.vel[0][t], ch.vel[1][t], ch.vel[2][t]];
             let dv = [vi[0] - vj[0], vi[1] - vj[1], vi[2] - vj[2]];
-            let (mj, inv_rho_j) = (ch.mass[t], ch.inv_rho[t]);
+            let (mj, rhoj) = (ch.mass[t], ch.rhop[t]);
+            let inv_rho_j = ch.inv_rho[t];
             // The moments: V_j W and V_j ∇̄W_ij.
             let v = mj * inv_rho_j;
             m.add::<C, TWO_D>(t, w * v, [v * fr[0], v * fr[1], v * fr[2]], dx);
@@ -517,30 +467,60 @@ fn corrected_lanes<
                 let vdh = dv[0] * (ghi[0] - ghj[0])
                     + dv[1] * (ghi[1] - ghj[1])
                     + dv[2] * (ghi[2] - ghj[2]);
-                acc.ar[t] += mj * (vg + dwdh * (0.5 * vgh - 0.25 * vdh)) + ch.rate_m[t] * w;
+                ar[t] += mj * (vg + dwdh * (0.5 * vgh - 0.25 * vdh)) + ch.rate_m[t] * w;
             } else {
-                acc.ar[t] += mj * vg;
+                ar[t] += mj * vg;
             }
             let rr = fi.inv_rho * inv_rho_j;
             let pp = pressure_pair(fi.press * rr, ch.press[t] * rr, gk, &kj, fr, w);
             for a in 0..3 {
-                acc.ace[a][t] -= mj * pp[a];
+                ace[a][t] -= mj * pp[a];
             }
             let vdot = dv[0] * dx[0] + dv[1] * dx[1] + dv[2] * dx[2];
-            acc.rest::<D, MAP, SERIES>(
-                base,
-                ddt_value,
-                ddt,
-                fi,
-                ch,
-                t,
-                (dx, r2, hb, w, fr),
-                dv,
-                vdot,
+            let bound_j = ch.bound[t];
+            let (pc, pair) = pair_of(
+                base, ddt_value, hb, dx, r2, fr, dv, vdot, fi.rho, rhoj, inv_rho_j, mj,
             );
+            let visco = if bound_j {
+                pc.visco_bound
+            } else {
+                pc.visco_fluid
+            };
+            let av = Artificial.ace(&pc, visco, &pair);
+            for a in 0..3 {
+                ace[a][t] += av[a];
+            }
+            vd[t] = vd[t].max(hb * vdot.abs() * pair.inv_r2eta);
+            if D::ENABLED {
+                any[t] |= bound_j;
+                let term = if SERIES || !D::POWF {
+                    keep_if(!bound_j, ddt.term_series(&pc, &pair, dx[2]))
+                } else {
+                    let ok = series_holds(base, dx[2]);
+                    late[t] |= !bound_j && !ok;
+                    keep_if(!bound_j && ok, ddt.term_series(&pc, &pair, dx[2]))
+                };
+                ar_ddt[t] += term;
+            }
+            if MAP {
+                let s = -(mj * inv_rho_j) * ch.rate_m[t] * w * fi.inv_mass;
+                for a in 0..3 {
+                    ace[a][t] += s * vj[a];
+                }
+            }
         }
     }
-    let sums = acc.finish::<D, MAP, TWO_D, SERIES>(base, ddt_value, ddt, fi, chunks);
+    let mut ar_ddt = hsum(ar_ddt);
+    if !SERIES && D::POWF && late.iter().any(|&b| b) {
+        ar_ddt += ddt_beyond_series::<D, MAP, TWO_D>(base, ddt_value, ddt, fi, chunks);
+    }
+    let sums = Sums {
+        ace: ace.map(hsum),
+        ar: hsum(ar),
+        ar_ddt,
+        near_bound: any.iter().any(|&b| b),
+        visc_dt: vd.iter().fold(0.0f32, |m, &x| m.max(x)),
+    };
     (sums, m.reduce::<C, TWO_D>())
 }
 
