@@ -223,10 +223,13 @@ mod tests {
                     (got - want).abs() < 1e-9 * want,
                     "two_d {two_d} wall {b}: {got} vs {want}"
                 );
-                // And the field is not linear there (an extrapolation from a subset of the
-                // support would differ).
+                // And the field is not linear there: the extrapolation misses the exact
+                // wall density, so it depends on which neighbours it sums (for a linear
+                // field every subset gives the exact value and the comparison above could
+                // not fail).
+                let wall = [0, 1, 2].map(|a| g[a] + d[a]);
                 assert!(
-                    (want - rho(g)).abs() > 1e-6,
+                    (want - rho(wall)).abs() > 1e-6,
                     "two_d {two_d} wall {b}: linear"
                 );
             }

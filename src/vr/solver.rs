@@ -785,17 +785,25 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
     /// V_i W(0, h_i); the coefficients of src/kgc/gradient.rs; the free-surface blend of
     /// src/kgc/blend.rs.
     fn kgc_coeffs(&self, i: usize, pairs: &[VrPair], inv_rho: &[f32]) -> Coeffs32 {
-        let mut s = MomentSums::default();
-        for q in pairs {
-            // V_j W and V_j ∇̄W_ij, in single precision as the lanes sum them.
-            let v = self.mass[q.j as usize] * inv_rho[q.j as usize];
-            let vg = [v * q.fr[0], v * q.fr[1], v * q.fr[2]];
-            if self.phys.two_d {
-                s.add::<C, true>(q.w * v, vg, q.dx);
-            } else {
-                s.add::<C, false>(q.w * v, vg, q.dx);
+        // V_j W and V_j ∇̄W_ij, in single precision as the lanes sum them.
+        fn sums<C: Correction, const TWO_D: bool>(
+            pairs: &[VrPair],
+            mass: &[f32],
+            inv_rho: &[f32],
+        ) -> MomentSums {
+            let mut s = MomentSums::default();
+            for q in pairs {
+                let v = mass[q.j as usize] * inv_rho[q.j as usize];
+                let vg = [v * q.fr[0], v * q.fr[1], v * q.fr[2]];
+                s.add::<C, TWO_D>(q.w * v, vg, q.dx);
             }
+            s
         }
+        let s = if self.phys.two_d {
+            sums::<C, true>(pairs, &self.mass, inv_rho)
+        } else {
+            sums::<C, false>(pairs, &self.mass, inv_rho)
+        };
         self.coeffs_of(i, &s, inv_rho)
     }
 
@@ -1563,24 +1571,10 @@ mod tests {
             // density diffusion alone, so that a DDT pair the lanes missed would show), then
             // with a smooth velocity field of about 1 m/s (viscosity, S_CE, S_ME and the
             // grad-h rates).
-            for i in sim.p.npb..sim.p.len() {
-                let x = sim.p.pos[i];
-                sim.p.rhop[i] *= 1.0 + 0.02 * (0.7 * x[0] + 0.3 * x[2]).sin() as f32;
-            }
+            perturb_density(&mut sim.p);
             for moving in [false, true] {
                 if moving {
-                    for i in sim.p.npb..sim.p.len() {
-                        let x = sim.p.pos[i];
-                        sim.p.vel[i] = [
-                            (0.3 * x[2]).sin() as f32,
-                            if sim.phys.two_d {
-                                0.0
-                            } else {
-                                0.2 * (0.5 * x[0]).cos() as f32
-                            },
-                            (0.4 * x[0]).cos() as f32,
-                        ];
-                    }
+                    set_velocity_field(&mut sim.p, sim.phys.two_d);
                 }
                 let what = format!("{stem} {scheme:?} DDT {} moving {moving}", D::ENABLED);
                 compare(&mut sim, &what);
@@ -1635,9 +1629,35 @@ mod tests {
         }
     }
 
+    /// The fluid's density perturbed by 2% (a smooth field), for the lane tests.
+    fn perturb_density(p: &mut crate::sph::particles::Particles) {
+        for i in p.npb..p.len() {
+            let x = p.pos[i];
+            p.rhop[i] *= 1.0 + 0.02 * (0.7 * x[0] + 0.3 * x[2]).sin() as f32;
+        }
+    }
+
+    /// A smooth fluid velocity field of about 1 m/s (viscosity, S_CE, S_ME and the grad-h
+    /// rates nonzero), for the lane tests.
+    fn set_velocity_field(p: &mut crate::sph::particles::Particles, two_d: bool) {
+        for i in p.npb..p.len() {
+            let x = p.pos[i];
+            p.vel[i] = [
+                (0.3 * x[2]).sin() as f32,
+                if two_d {
+                    0.0
+                } else {
+                    0.2 * (0.5 * x[0]).cos() as f32
+                },
+                (0.4 * x[0]).cos() as f32,
+            ];
+        }
+    }
+
     /// The corrected lanes (KGC 1 and 2) are the scalar corrected loop (docs/vr.md §8.1): the
-    /// coefficients of the pass before the pair terms and those left for the next evaluation
-    /// equal the scalar ones up to the order of the moment sums, and with the same carried
+    /// coefficients the force loop leaves for the next evaluation equal the scalar ones up to
+    /// the order of the moment sums, so do the rates of an evaluation whose coefficients come
+    /// from the moment pass before it (up to those coefficients' rounding), and with the same carried
     /// coefficients the accelerations and density rates equal the scalar ones up to the order
     /// of the pair sums. Both schemes, the refined basins in 2D and 3D, on a state with a
     /// density perturbation and a velocity field.
@@ -1655,19 +1675,8 @@ mod tests {
             let (mut st, _) = VrRun::start(&case, &v).unwrap();
             st.scheme = scheme;
             let mut sim = VrSim::<Fourtakas, C>::new(st, Fourtakas).unwrap();
-            for i in sim.p.npb..sim.p.len() {
-                let x = sim.p.pos[i];
-                sim.p.rhop[i] *= 1.0 + 0.02 * (0.7 * x[0] + 0.3 * x[2]).sin() as f32;
-                sim.p.vel[i] = [
-                    (0.3 * x[2]).sin() as f32,
-                    if sim.phys.two_d {
-                        0.0
-                    } else {
-                        0.2 * (0.5 * x[0]).cos() as f32
-                    },
-                    (0.4 * x[0]).cos() as f32,
-                ];
-            }
+            perturb_density(&mut sim.p);
+            set_velocity_field(&mut sim.p, sim.phys.two_d);
             let what = format!("{} {scheme:?} order {:?}", def.display(), C::ORDER);
             let npb = sim.p.npb;
             fn run<C: Correction>(
@@ -1704,6 +1713,23 @@ mod tests {
                 }
                 eprintln!("{what} {path:?}: max coefficient difference {dk:e}");
                 assert!(dk <= 1e-4, "{what} {path:?}: coefficients differ by {dk}");
+                // The pass's rates use the coefficients of the moment pass before the pair
+                // terms (`lanes::moments_on` against the scalar `kgc_coeffs`).
+                let (mut dp_, mut sp_) = (0.0f32, 0.0f32);
+                for i in npb..sim.p.len() {
+                    for k in 0..3 {
+                        dp_ = dp_.max((pass.ace[i][k] - scalar_pass.ace[i][k]).abs());
+                        sp_ = sp_.max(scalar_pass.ace[i][k].abs());
+                    }
+                }
+                eprintln!("{what} {path:?}: pass max |Δace| {dp_:e} of {sp_}");
+                // The coefficients differ by their rounding (above, 2e-6) and multiply
+                // pressure terms up to about ten times the result: 1e-4 of the largest value
+                // (a moment pass that missed a term moves ñ, ã by 1e-2, the rates by more).
+                assert!(
+                    dp_ <= 1e-4 * sp_,
+                    "{what} {path:?}: pass ace {dp_} of {sp_}"
+                );
                 let (mut da, mut sa, mut dr, mut sr) = (0.0f32, 0.0f32, 0.0f32, 0.0f32);
                 for i in npb..sim.p.len() {
                     for k in 0..3 {
