@@ -133,6 +133,14 @@ fn refined_basin_runs_with_the_lagrangian_scheme() {
     basin_run(&BASIN_2D, &["-vr:lagrangian"], "Lagrangian");
 }
 
+/// The same basin under the Eulerian scheme with a relaxation time (`-vrrelax:1`, docs/vr.md
+/// §10: mass and h reach the map over 1 s, a quarter of the run), with the same bounds: in
+/// still water it holds the hydrostatic pressure as the exact scheme does.
+#[test]
+fn refined_basin_runs_with_a_relaxation_time() {
+    basin_run(&BASIN_2D, &["-vrrelax:1"], "Eulerian");
+}
+
 /// The same basin in 3D (xml_cases/StillWaterVR3D_Def.xml: 8 m wide, walls front and back, the
 /// box x ≥ 20 m over the whole width, band 3 coarse h; 16,154 particles at dp 1) under the Lagrangian scheme,
 /// with the 2D test's bounds: the 3D acceptance of docs/vr.md §7 (about 4 minutes on 2 cores).
@@ -549,6 +557,114 @@ fn restart_continues_a_vr_run() {
 #[test]
 fn restart_continues_a_lagrangian_vr_run() {
     restart_run(&["-vr:lagrangian"]);
+}
+
+/// The same with a relaxation time (`-vrrelax`, docs/vr.md §10, τ = 0.05 s, a quarter of the
+/// run): the Part files carry every particle's c_i and first stages (`VrCoef`, `VrStageMass`,
+/// `VrStageH`), and the restart continues from them.
+#[test]
+fn restart_continues_a_relaxed_vr_run() {
+    restart_run(&["-vrrelax:0.05"]);
+}
+
+/// A relaxed run's Part file restarted with the exact Eulerian scheme is refused (its masses
+/// lag the map), naming VrRelaxTime; so is a negative relaxation time, on the command line and
+/// in the XML (naming the file's line and the parameter).
+#[test]
+fn relaxed_vr_run_errors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = gencase(tmp.path(), "1");
+    let full = tmp.path().join("full");
+    let o = surge(&[
+        "run",
+        s(&case),
+        s(&full),
+        "-tmax:0.1",
+        "-tout:0.1",
+        "-vrrelax:0.05",
+    ]);
+    assert!(o.status.success(), "run failed: {}", text(&o));
+    let log = std::fs::read_to_string(full.join("Run.out")).unwrap();
+    assert!(
+        log.contains("relax to the map over VrRelaxTime = 0.05 s"),
+        "{log}"
+    );
+    let data = full.join("data");
+    let o = surge(&[
+        "run",
+        s(&case),
+        s(&tmp.path().join("r")),
+        "-tmax:0.2",
+        "-partbegin:1",
+        s(&data),
+    ]);
+    assert!(!o.status.success(), "{}", text(&o));
+    let e = text(&o);
+    assert!(e.contains("VrRelaxTime") && e.contains("VrCoef"), "{e}");
+    // The Lagrangian scheme takes it (every particle keeps the mass and h it got to).
+    let o = surge(&[
+        "run",
+        s(&case),
+        s(&tmp.path().join("l")),
+        "-tmax:0.12",
+        "-partbegin:1",
+        s(&data),
+        "-vr:lagrangian",
+    ]);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = surge(&["run", s(&case), s(&tmp.path().join("n")), "-vrrelax:-1"]);
+    assert!(!o.status.success(), "{}", text(&o));
+    let e = text(&o);
+    assert!(e.contains("-vrrelax"), "{e}");
+    let xml = std::fs::read_to_string(def()).unwrap();
+    let bad = xml.replace(
+        r#"<parameter key="VariableResolution" value="1""#,
+        r#"<parameter key="VrRelaxTime" value="-2" /><parameter key="VariableResolution" value="1""#,
+    );
+    assert_ne!(bad, xml);
+    let bad_def = tmp.path().join("Bad_Def.xml");
+    std::fs::write(&bad_def, bad).unwrap();
+    let o = surge(&[
+        "gencase",
+        s(&bad_def),
+        s(&tmp.path().join("bad/B")),
+        "-dp:1",
+    ]);
+    assert!(!o.status.success(), "{}", text(&o));
+    let e = text(&o);
+    assert!(
+        e.contains("VrRelaxTime") && e.contains("Bad_Def.xml"),
+        "{e}"
+    );
+}
+
+/// An exact Eulerian run with a wave paddle warns that a band reflects waves (docs/vr.md
+/// §9.1) and points to VrRelaxTime; the relaxed run and the Lagrangian one do not, and a
+/// relaxation time with the Lagrangian scheme is reported as ignored.
+#[test]
+fn eulerian_run_with_a_paddle_points_to_the_relaxation() {
+    let tmp = tempfile::tempdir().unwrap();
+    let case = gencase_of(tmp.path(), "PistonTankVR2D", "0.05");
+    let reflect = "waves that cross a transition band are partly reflected";
+    let ignored = "VrRelaxTime=3 is ignored with VariableResolution=2";
+    for (k, (extra, warns, ign)) in [
+        (&[][..], true, false),
+        (&["-vrrelax:3"][..], false, false),
+        (&["-vr:lagrangian"][..], false, false),
+        (&["-vr:lagrangian", "-vrrelax:3"][..], false, true),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let out = tmp.path().join(format!("o{k}"));
+        let mut args = vec!["run", s(&case), s(&out), "-tmax:0.01", "-tout:0.01"];
+        args.extend_from_slice(extra);
+        let o = surge(&args);
+        assert!(o.status.success(), "{extra:?}: {}", text(&o));
+        let log = std::fs::read_to_string(out.join("Run.out")).unwrap();
+        assert_eq!(log.contains(reflect), warns, "{extra:?}:\n{log}");
+        assert_eq!(log.contains(ignored), ign, "{extra:?}:\n{log}");
+    }
 }
 
 fn restart_run(extra: &[&str]) {

@@ -269,6 +269,31 @@ fn lagrangian_waves_along_the_box_follow_the_uniform_fine_run() {
     assert!(rms < 0.12 && max < 0.25, "rms {rms:.3}, largest {max:.3}");
 }
 
+/// The Eulerian scheme with a relaxation time (`VrRelaxTime`, docs/vr.md §10): mass and h
+/// reach the map over τ = 3 s (four wave periods), so at the wave frequency a particle
+/// crossing the box end keeps them (no flux jump, no standing pattern) while the box holds
+/// its resolution in the mean. About a minute.
+#[test]
+fn relaxed_eulerian_waves_along_the_box_follow_the_uniform_fine_run() {
+    let (rms, max, hv, _) = profile_error(&["-vrrelax:3"]);
+    let (lo, hi) = hv
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(l, h), &v| (l.min(v), h.max(v)));
+    let r = (hi - lo) / (hi + lo);
+    eprintln!("relaxed: smallest {lo:.4} m, largest {hi:.4} m, (max - min)/(max + min) {r:.2}");
+    // Between the two schemes it joins: the Lagrangian one (the test above, 8.8% rms) and the
+    // exact Eulerian one (30% rms, 64% at a node, R 0.47). τ = 3 s is shorter than the run
+    // (4.4 s), so part of the mean drift of mass does happen here; and one run's heights
+    // scatter by a few % (τ = 3, 5, 8, 12 s measured 11.6, 11.3, 8.1, 8.9% rms, 21.3, 20.1,
+    // 12.1, 17.8% at one gauge). Tolerance: 15% rms, 30% at one gauge, and no standing
+    // pattern: (max − min)/(max + min) of the heights along the box below 0.3 (measured
+    // 0.16; the exact Eulerian scheme's 0.47, the uniform fine run's 0.09).
+    assert!(
+        rms < 0.15 && max < 0.30 && r < 0.3,
+        "rms {rms:.3}, largest {max:.3}, R {r:.2}"
+    );
+}
+
 /// The diagnosis of docs/vr.md §9.1 on the Eulerian scheme: its box end reflects, and the wave
 /// heights along the box form a partial standing wave. A record of the known defect, not an
 /// acceptance test: if it fails, the Eulerian band got better and §9.1 needs rewriting.

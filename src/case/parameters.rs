@@ -153,6 +153,9 @@ pub struct Parameters {
     pub kgc_slip_mkbound: Vec<u16>,
     /// `VariableResolution` (surge): 0 off, 1 Eulerian, 2 Lagrangian (docs/vr.md §9).
     pub variable_resolution: i32,
+    /// `VrRelaxTime` (surge, seconds): with the Eulerian scheme, the time over which mass and
+    /// h relax to the map (docs/vr.md §10); 0 (the default): they follow it exactly.
+    pub vr_relax_time: f64,
     pub simulation_domain: SimulationDomain,
     /// Deprecated keys that were present (reported as warnings).
     pub deprecated: Vec<String>,
@@ -203,6 +206,7 @@ impl Default for Parameters {
             kgc_walls: 0,
             kgc_slip_mkbound: Vec::new(),
             variable_resolution: 0,
+            vr_relax_time: 0.0,
             simulation_domain: SimulationDomain::default(),
             deprecated: Vec::new(),
         }
@@ -359,6 +363,18 @@ impl Parameters {
                         .collect::<Result<_>>()?
                 }
                 "VariableResolution" => p.variable_resolution = int(l, &key, v, &[0, 1, 2])?,
+                "VrRelaxTime" => {
+                    let t = num(l, &key, v)?;
+                    if !(t.is_finite() && t >= 0.0) {
+                        return Err(Error::case(
+                            l,
+                            format!(
+                                "parameter {key}: expected a time >= 0 in seconds (0: mass and h follow the resolution map exactly), found '{v}'"
+                            ),
+                        ));
+                    }
+                    p.vr_relax_time = t;
+                }
                 "PartsOutMax" | "IncZ" | "DomainFixed" | "PosDouble" | "DomainFixedXmin"
                 | "DomainFixedXmax" | "DomainFixedYmin" | "DomainFixedYmax" | "DomainFixedZmin"
                 | "DomainFixedZmax" => p.deprecated.push(key.clone()),

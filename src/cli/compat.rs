@@ -20,7 +20,7 @@ Usage: surge compat [--quick|--full] [--out DIR] [--shared DIR] [--work DIR] [--
   --keep         keep every generated case and run output
   --only PART    run only 'accuracy', 'stability', 'dropin' or one case by name
   --option LIST  accuracy cases: run only these execution options of the tier (comma-separated
-                 names of the report: baseline, kgc1, kgc2, vr, vr+kgc, vr-lagrangian)
+                 names of the report: baseline, kgc1, kgc2, vr, vr+kgc, vr-lagrangian, vr-relaxed)
 
 Cases on request run only when named with --only, never in a whole tier (hours of CPU):
   cavity400_talk  lid-driven cavity, Re 400, at the talk's dp 0.01 / 0.007 / 0.005 to 30 s

@@ -40,6 +40,12 @@ pub const OPTIONS: &[ExecOption] = &[
         name: "vr-lagrangian",
         args: &["-vr:lagrangian"],
     },
+    // The Eulerian scheme with mass and h relaxing to the map over 5 s (docs/vr.md §10):
+    // several periods of the wave cases, so that a band does not reflect them.
+    ExecOption {
+        name: "vr-relaxed",
+        args: &["-vr:eulerian", "-vrrelax:5"],
+    },
 ];
 
 /// The options a tier runs: the quick tier (CI) checks the baseline only; the correction and
@@ -441,8 +447,15 @@ pub fn accuracy_cases() -> Vec<AccuracyCase> {
             // Minutes per run at the finer dps: baseline and first-order KGC (KGC at a moving
             // free surface); kgc2 is compared on the cheaper 2D cases. VR runs the refined
             // tank (its dp is the coarse one, fine = dp/2), alone and with KGC 1 (docs/vr.md
-            // §8), and under the Lagrangian scheme (§9).
-            only_options: &["baseline", "kgc1", "vr", "vr+kgc", "vr-lagrangian"],
+            // §8), under the Lagrangian scheme (§9) and relaxed (§10).
+            only_options: &[
+                "baseline",
+                "kgc1",
+                "vr",
+                "vr+kgc",
+                "vr-lagrangian",
+                "vr-relaxed",
+            ],
             on_request: false,
         },
         AccuracyCase {

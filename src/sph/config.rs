@@ -66,6 +66,9 @@ pub struct RunConfig {
     /// `VariableResolution=1|2`: surge's Eulerian or Lagrangian scheme (src/vr, docs/vr.md),
     /// run by `surge::vr::stepper` instead of [`crate::sph::build`]; None without.
     pub variable_resolution: Option<crate::vr::scheme::VrScheme>,
+    /// `VrRelaxTime` (s): with the Eulerian scheme, mass and h relax to the map over this
+    /// time instead of following it (docs/vr.md §10); 0: they follow it.
+    pub vr_relax_time: f64,
 }
 
 impl RunConfig {
@@ -194,6 +197,7 @@ impl RunConfig {
             mdbc: p.boundary == 2,
             periodic_cross,
             variable_resolution: crate::vr::scheme::VrScheme::from_parameter(p.variable_resolution),
+            vr_relax_time: p.vr_relax_time,
         })
     }
 

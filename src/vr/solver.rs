@@ -117,6 +117,24 @@ pub struct VrSim<D: Ddt, C: Correction = NoKgc> {
     /// mDBC walls (`Boundary=2`, src/vr/mdbc.rs): None with DBC, which then pays one test per
     /// step.
     pub(super) mdbc: Option<Box<crate::sph::sim::mdbc::Mdbc>>,
+    /// The Eulerian scheme with a relaxation time (`VrRelaxTime` > 0, docs/vr.md §10): None
+    /// when mass and h follow the map exactly, or stay (Lagrangian).
+    relax: Option<Relax>,
+}
+
+/// Mass and h relaxing to the map (docs/vr.md §10) through two first-order stages of τ/2
+/// each: ds_i/dt = (c_i m(x_i) − s_i)/(τ/2), dm_i/dt = (s_i − m_i)/(τ/2), h the same, solved
+/// exactly over each position update.
+pub(super) struct Relax {
+    /// τ (s): the mean lag of m behind the map.
+    tau: f64,
+    /// (dh_i/dt, dm_i/dt) of every particle at the last update (zero for boundaries): the
+    /// rates S_CE, S_ME and the continuity's ∂W/∂h term read, as the Eulerian scheme reads
+    /// v·∇h and v·∇m.
+    rate: Vec<(f32, f32)>,
+    /// The first stage (s_i for the mass, then for h) of every particle.
+    pub(super) stage_mass: Vec<f32>,
+    pub(super) stage_h: Vec<f32>,
 }
 
 /// One pair of the force loop (kept between the loops of a corrected particle).
@@ -159,6 +177,15 @@ pub struct VrStart {
     pub coef_dt_min: f64,
     /// What mass and h follow (docs/vr.md §3, §9).
     pub scheme: VrScheme,
+    /// With the Eulerian scheme, the relaxation time of mass and h (`VrRelaxTime`, docs/vr.md
+    /// §10); 0: they follow the map.
+    pub relax_time: f64,
+    /// With a relaxation time, every particle's c_i (the `VrCoef` array of a restart's Part
+    /// file); None: c_i = Mass/m(x_i) at the start, as the Eulerian scheme takes it.
+    pub coef: Option<Vec<f32>>,
+    /// With a relaxation time, the first stage of every particle's mass and h (the
+    /// `VrStageMass` and `VrStageH` arrays of a restart's Part file); None: its own values.
+    pub stage: Option<(Vec<f32>, Vec<f32>)>,
 }
 
 impl VrStart {
@@ -187,6 +214,9 @@ impl VrStart {
             dt_min: 0.0,
             coef_dt_min,
             scheme,
+            relax_time: 0.0,
+            coef: None,
+            stage: None,
         }
     }
 }
@@ -207,6 +237,9 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             dt_min,
             coef_dt_min,
             scheme,
+            relax_time,
+            coef: coef0,
+            stage,
         } = st;
         let np = p.len();
         if p.pos.len() != np || p.vel.len() != np || p.rhop.len() != np || mass0.len() != np {
@@ -263,10 +296,16 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             scheme,
             pair_path: crate::sph::sim::pair_path_from_env(),
             mdbc: None,
+            relax: None,
         };
         s.update_resolution(0..np);
-        for i in 0..np {
-            s.coef[i] = mass0[i] / s.mass[i];
+        match coef0.filter(|c| c.len() == np && relax_time > 0.0) {
+            Some(c) => s.coef = c,
+            None => {
+                for i in 0..np {
+                    s.coef[i] = mass0[i] / s.mass[i];
+                }
+            }
         }
         s.update_resolution(0..np);
         if !scheme.follows_map() {
@@ -279,6 +318,27 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             }
             s.grad_h.iter_mut().for_each(|g| *g = [0.0; 3]);
             s.grad_m.iter_mut().for_each(|g| *g = [0.0; 3]);
+        } else if relax_time > 0.0 {
+            // Relaxed (docs/vr.md §10): mass and h are each particle's own values, which
+            // relax to the map; the file's (at the start equal to c_i m(x_i) and h(x_i), on a
+            // restart where the particle had got to). h is not a function of position, so the
+            // pair gradient has no grad-h part.
+            s.mass = mass0;
+            if let Some(hv) = hvar.as_ref().filter(|v| v.len() == np) {
+                s.h[s.p.npb..].copy_from_slice(&hv[s.p.npb..]);
+            }
+            s.grad_h.iter_mut().for_each(|g| *g = [0.0; 3]);
+            s.grad_m.iter_mut().for_each(|g| *g = [0.0; 3]);
+            s.relax = Some(Relax {
+                tau: relax_time,
+                rate: vec![(0.0, 0.0); np],
+                // The first stage where the earlier run left it, else at the particle's own
+                // values (the state at rest of a start or of a run that followed the map).
+                stage_mass: stage
+                    .as_ref()
+                    .map_or_else(|| s.mass.clone(), |st| st.0.clone()),
+                stage_h: stage.map_or_else(|| s.h.clone(), |st| st.1),
+            });
         }
         // Boundary particles are never re-evaluated (only the fluid follows the map after a
         // position update): fixed walls do not move, and moving bodies keep the mass (= Mass)
@@ -348,10 +408,39 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
 
     /// After a position update: the fluid's mass and h follow the map under the Eulerian
     /// scheme; under the Lagrangian one they stay (docs/vr.md §9).
-    fn follow_map(&mut self, range: std::ops::Range<usize>) {
+    /// With a relaxation time, mass and h relax instead over the `dt` the update covered.
+    fn follow_map(&mut self, range: std::ops::Range<usize>, dt: f64) {
+        if let Some(rx) = self.relax.as_mut() {
+            relax_to_map(
+                rx,
+                &self.map,
+                &self.p.pos,
+                &self.coef,
+                &mut self.mass,
+                &mut self.h,
+                range,
+                dt,
+            );
+            return;
+        }
         if self.scheme.follows_map() {
             self.update_resolution(range);
         }
+    }
+
+    /// The per-particle arrays of the Part files (docs/vr.md §5): `Mass` and `Hvar`, and with
+    /// a relaxation time what its restart needs: the c_i and the first stages (`VrCoef`,
+    /// `VrStageMass`, `VrStageH`, §10).
+    pub fn extra_arrays(&self) -> Vec<(&'static str, &[f32])> {
+        use super::generate::{H_ARRAY, MASS_ARRAY};
+        let mut v = vec![(MASS_ARRAY, &self.mass[..]), (H_ARRAY, &self.h[..])];
+        if let Some(rx) = &self.relax {
+            use super::load::{COEF_ARRAY, STAGE_H_ARRAY, STAGE_MASS_ARRAY};
+            v.push((COEF_ARRAY, &self.coef[..]));
+            v.push((STAGE_MASS_ARRAY, &rx.stage_mass[..]));
+            v.push((STAGE_H_ARRAY, &rx.stage_h[..]));
+        }
+        v
     }
 
     /// Total mass of the fluid.
@@ -434,6 +523,9 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             .map(|j| {
                 if j < npb {
                     return (0.0, 0.0);
+                }
+                if let Some(rx) = &self.relax {
+                    return rx.rate[j];
                 }
                 let (v, gh, gm) = (self.p.vel[j], self.grad_h[j], self.grad_m[j]);
                 (
@@ -877,7 +969,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                 }
             }
         }
-        self.follow_map(npb..np);
+        self.follow_map(npb..np, half);
         let mut r2 = self.rates();
         self.kgc_lag = std::mem::take(&mut r2.kgc_next);
         let c2 = self.dt_of(&r2);
@@ -911,7 +1003,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
                 self.p.idp[i], self.p.rhop[i], self.p.pos[i]
             )));
         }
-        self.follow_map(npb..np);
+        self.follow_map(npb..np, half);
         self.dt_next = c1.dt.min(c2.dt);
         // After the update: damping of the fluid velocities, then the moving boundaries go to
         // t+dt with velocity Δx/dt (spec §9.1 RunMotion, §10.3, §11), as in the uniform
@@ -974,6 +1066,11 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
         f(&mut self.grad_h, &keep);
         f(&mut self.grad_m, &keep);
         f(&mut self.coef, &keep);
+        if let Some(rx) = self.relax.as_mut() {
+            f(&mut rx.rate, &keep);
+            f(&mut rx.stage_mass, &keep);
+            f(&mut rx.stage_h, &keep);
+        }
         if self.kgc_lag.len() == keep.len() {
             f(&mut self.kgc_lag, &keep);
         }
@@ -1015,6 +1112,51 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             "variable-resolution simulation stopped at step {} (t={}): {what}{detail}",
             self.step, self.time
         ))
+    }
+}
+
+/// One relaxation of mass and h over `dt` (docs/vr.md §10) for the particles `range`: the
+/// two stages of [`Relax`] with the targets m* = c_i m(x_i), h* = h(x_i) at the updated
+/// positions held over dt, solved exactly; the rates (s − m)/(τ/2) after it are those the next
+/// evaluation reads. Each new value is a convex combination of the old ones and the map's
+/// (weights e^(−x), x e^(−x) and the rest, x = 2dt/τ), so h stays within the map's range (the
+/// time step and the cells of §3.4-3.5 hold).
+#[allow(clippy::too_many_arguments)]
+fn relax_to_map(
+    rx: &mut Relax,
+    map: &ResolutionMap,
+    pos: &[[f64; 3]],
+    coef: &[f32],
+    mass: &mut [f32],
+    h: &mut [f32],
+    range: std::ops::Range<usize>,
+    dt: f64,
+) {
+    // Each stage: τ₂ = τ/2, k = e^(−dt/τ₂). For a target m* held over dt the cascade's exact
+    // solution is s' = m* + (s − m*) k, m' = m* + (m − m*) k + (s − m*) (dt/τ₂) k.
+    let tau2 = 0.5 * rx.tau;
+    let x = dt / tau2;
+    let k = (-x).exp() as f32;
+    let xk = (x * (-x).exp()) as f32;
+    let inv_tau2 = (1.0 / tau2) as f32;
+    let first = range.start;
+    let target: Vec<(f32, f32)> = pos[range.clone()]
+        .par_iter()
+        .map(|&p| {
+            let r = map.at(p);
+            (r.mass as f32, r.h as f32)
+        })
+        .collect();
+    let step = |v: f32, s: f32, t: f32| (t + (s - t) * k, t + (v - t) * k + (s - t) * xk);
+    for (n, (m, hm)) in target.into_iter().enumerate() {
+        let i = first + n;
+        let mt = coef[i] * m;
+        (rx.stage_mass[i], mass[i]) = step(mass[i], rx.stage_mass[i], mt);
+        (rx.stage_h[i], h[i]) = step(h[i], rx.stage_h[i], hm);
+        rx.rate[i] = (
+            (rx.stage_h[i] - h[i]) * inv_tau2,
+            (rx.stage_mass[i] - mass[i]) * inv_tau2,
+        );
     }
 }
 
@@ -1304,7 +1446,7 @@ impl VrRun {
             c.gravity,
             c.cflnumber,
         );
-        let st = VrStart::unbounded(
+        let mut st = VrStart::unbounded(
             particles,
             v.mass.clone(),
             None,
@@ -1313,6 +1455,7 @@ impl VrRun {
             case.parameters.coef_dt_min,
             cfg.variable_resolution.unwrap_or(VrScheme::Eulerian),
         );
+        st.relax_time = cfg.vr_relax_time;
         Ok((st, cfg))
     }
 
@@ -1392,7 +1535,7 @@ impl VrPhysics {
 
 #[cfg(test)]
 mod tests {
-    use super::wendland_pair;
+    use super::{Relax, ResolutionMap, relax_to_map, wendland_pair};
     use crate::sph::kernel::{Kernel, Wendland};
 
     /// The coefficients the force loop leaves for the next evaluation are those a pass before
@@ -1754,6 +1897,87 @@ mod tests {
             check::<Kgc2>("xml_cases/StillWaterVR2D_Def.xml", 1.0, scheme);
             check::<Kgc1>("xml_cases/StillWaterVR3D_Def.xml", 2.0, scheme);
             check::<Kgc2>("xml_cases/StillWaterVR3D_Def.xml", 2.0, scheme);
+        }
+    }
+
+    /// The relaxation of docs/vr.md §10 integrates the two stages of τ/2 exactly for a
+    /// particle that stays put: from s = m = m0, after t = n dt the mass is
+    /// m* + (m0 − m*)(1 + t/τ₂) e^(−t/τ₂) (τ₂ = τ/2), its rate (s − m)/τ₂ =
+    /// −(m0 − m*)(t/τ₂²) e^(−t/τ₂), h the same, and both stay between their start and the
+    /// map's value.
+    #[test]
+    fn relaxation_is_the_two_stage_cascade_to_the_map() {
+        use crate::vr::map::MapBox;
+        let map = ResolutionMap {
+            dp0: 0.1,
+            h_over_dp: 1.2 * 2f64.sqrt(),
+            rhop0: 1000.0,
+            dim: 2,
+            boxes: vec![MapBox {
+                min: [0.0, 0.0, 0.0],
+                max: [1.0, 0.0, 1.0],
+                ln_ratio: 2f64.ln(),
+                band: 0.34,
+                buffsizeh: 2.0,
+            }],
+        };
+        // Inside the box (fine), in its band, outside (coarse); each starts from another
+        // zone's resolution, as a particle carried there.
+        let pos = [[0.5, 0.0, 0.5], [1.1, 0.0, 0.5], [2.0, 0.0, 0.5]];
+        let coef = [1.02f32, 0.97, 1.0];
+        let start = [map.at(pos[2]), map.at(pos[0]), map.at(pos[1])];
+        let m0: Vec<f32> = start.iter().map(|r| r.mass as f32).collect();
+        let h0: Vec<f32> = start.iter().map(|r| r.h as f32).collect();
+        let (mut mass, mut h) = (m0.clone(), h0.clone());
+        let tau = 0.5;
+        let mut rx = Relax {
+            tau,
+            rate: vec![(0.0, 0.0); 3],
+            stage_mass: m0.clone(),
+            stage_h: h0.clone(),
+        };
+        let (dt, n) = (1e-3, 700);
+        for _ in 0..n {
+            relax_to_map(&mut rx, &map, &pos, &coef, &mut mass, &mut h, 0..3, dt);
+        }
+        let tau2 = 0.5 * tau;
+        let t = n as f64 * dt;
+        let e = (-t / tau2).exp();
+        let (lag, slope) = ((1.0 + t / tau2) * e, t / (tau2 * tau2) * e);
+        for i in 0..3 {
+            let r = map.at(pos[i]);
+            let mt = coef[i] as f64 * r.mass;
+            let want_m = mt + (m0[i] as f64 - mt) * lag;
+            let want_h = r.h + (h0[i] as f64 - r.h) * lag;
+            // f32 state updated 700 times: 700 roundings of 6e-8 relative, with room (1e-5).
+            assert!(
+                (mass[i] as f64 - want_m).abs() < 1e-5 * mt,
+                "{i}: m {} vs {want_m}",
+                mass[i]
+            );
+            assert!(
+                (h[i] as f64 - want_h).abs() < 1e-5 * r.h,
+                "{i}: h {} vs {want_h}",
+                h[i]
+            );
+            let (rh, rm) = rx.rate[i];
+            let (want_rm, want_rh) = (-(m0[i] as f64 - mt) * slope, -(h0[i] as f64 - r.h) * slope);
+            assert!(
+                (rm as f64 - want_rm).abs() < 1e-4 * mt / tau2,
+                "{i}: rate m {rm} vs {want_rm}"
+            );
+            assert!(
+                (rh as f64 - want_rh).abs() < 1e-4 * r.h / tau2,
+                "{i}: rate h {rh} vs {want_rh}"
+            );
+            let (lo, hi) = (h0[i].min(r.h as f32), h0[i].max(r.h as f32));
+            assert!(
+                h[i] >= lo && h[i] <= hi,
+                "{i}: h {} outside [{lo}, {hi}]",
+                h[i]
+            );
+            // Moved: 77% of the way after 1.4 τ (the test is not vacuous).
+            assert!((mass[i] - m0[i]).abs() as f64 > 0.7 * (mt - m0[i] as f64).abs());
         }
     }
 

@@ -46,8 +46,7 @@ impl Stepper for VrRun {
         0
     }
     fn extra_arrays(&self) -> Vec<(&'static str, &[f32])> {
-        use super::generate::{H_ARRAY, MASS_ARRAY};
-        each!(self, s => vec![(MASS_ARRAY, &s.mass[..]), (H_ARRAY, &s.h[..])])
+        each!(self, s => s.extra_arrays())
     }
     fn set_specials(
         &mut self,

@@ -160,6 +160,12 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
                 "KernelGradientCorrection=2 with VariableResolution=1 is experimental: stable in the refined still-water basin but 7.5% of rho0 g H off at its transition band (docs/vr.md §8.3); -kgc:1 is the tested coupling".into(),
             );
         }
+        if cfg.vr_relax_time > 0.0 && !scheme.follows_map() {
+            feature_warnings.push(format!(
+                "VrRelaxTime={} is ignored with VariableResolution=2 (Lagrangian): every particle keeps its mass and h",
+                cfg.vr_relax_time
+            ));
+        }
         if cfg.kgc != 0 && scheme == crate::vr::scheme::VrScheme::Lagrangian {
             feature_warnings.push(
                 "KernelGradientCorrection with VariableResolution=2 (Lagrangian) is untested: on the bundled VR piston tank -kgc:1 loses 11 fluid particles and overshoots the wave heights by up to 29% (docs/vr.md §9.3)".into(),
@@ -176,6 +182,7 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
             &file,
             scheme,
             opts.partbegin.is_some(),
+            cfg.vr_relax_time,
         )?)
     } else {
         None
@@ -185,6 +192,21 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
         && let Some(w) = eulerian_band_warning(&v.map, c.data2d)
     {
         feature_warnings.push(w);
+    }
+    if vr_data.is_some()
+        && cfg.variable_resolution == Some(crate::vr::scheme::VrScheme::Eulerian)
+        && cfg.vr_relax_time == 0.0
+        && case.counts[1] > 0
+    {
+        feature_warnings.push(
+            "VariableResolution=1 (Eulerian) with moving boundaries and VrRelaxTime=0: waves that cross a transition band are partly reflected there (R about (mu-1)/(mu+1) for a mass ratio mu, docs/vr.md §9.1); a VrRelaxTime of several wave periods (-vrrelax:<s>, §10) or -vr:lagrangian (§9) lets them pass".into(),
+        );
+    }
+    if vr_data.is_none() && cfg.vr_relax_time > 0.0 {
+        feature_warnings.push(format!(
+            "VrRelaxTime={} is ignored without variable resolution (VariableResolution=0)",
+            cfg.vr_relax_time
+        ));
     }
     // Gauges (formulation spec §11): parsed before any output exists, so a bad one fails early.
     let gauges_el = case
@@ -367,6 +389,9 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
                 scheme: cfg
                     .variable_resolution
                     .unwrap_or(crate::vr::scheme::VrScheme::Eulerian),
+                relax_time: cfg.vr_relax_time,
+                coef: v.coef,
+                stage: v.stage,
             };
             Box::new(crate::vr::solver::VrRun::build(st, &cfg)?)
         }

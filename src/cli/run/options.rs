@@ -33,6 +33,9 @@ Usage: surge run <casepath> [<dirout>] [options]   (also: DualSPHysics* <casepat
                         variable resolution (surge, docs/vr.md) of a case whose particles
                         carry Mass and Hvar: eulerian (VariableResolution=1) lets mass and h
                         follow the <vres> map, lagrangian (2) keeps each particle's own
+  -vrrelax:<s>          with -vr:eulerian, mass and h relax to the map over <s> seconds
+                        (VrRelaxTime; 0, the default: they follow it exactly); for waves
+                        crossing a band, several wave periods (docs/vr.md §10)
   -vres                 DualSPHysics's VRes flag: selects surge's Eulerian scheme; a GenCase
                         multi-zone case (<casepath>_vres00.xml ...) is regenerated as one
                         Eulerian case <casepath>.xml/.bi4 from the <vres> of its casedef
@@ -83,6 +86,7 @@ const SPACE_VALUE: &[&str] = &["dirdataout", "name", "dirout", "runname"];
 
 const KNOWN: &[&str] = &[
     "vr",
+    "vrrelax",
     "vres",
     "cpu",
     "gpu",
@@ -244,6 +248,8 @@ pub struct RunOptions {
     /// `-vr:eulerian` / `-vres` (Some(1)), `-vr:lagrangian` (Some(2)) or `-vr:off` (Some(0)):
     /// the VariableResolution the command line sets.
     pub vr: Option<i32>,
+    /// `-vrrelax:<s>` (VrRelaxTime).
+    pub vr_relax: Option<f64>,
     /// DualSPHysics's `-vres` was given (a GenCase multi-zone case is turned into one Eulerian
     /// case, docs/vr.md §6).
     pub vres_flag: bool,
@@ -358,6 +364,7 @@ pub fn parse_args(argv: &[String]) -> Result<Option<RunOptions>> {
             "shifting",
             "kgc",
             "kgcwalls",
+            "vrrelax",
             "rhopout",
             "domain_fixed",
             "nsteps",
@@ -421,6 +428,16 @@ pub fn parse_args(argv: &[String]) -> Result<Option<RunOptions>> {
         );
     }
     let vres_flag = a.has("vres");
+    let vr_relax = num(&a, "vrrelax")?;
+    if let Some(t) = vr_relax
+        && !(t.is_finite() && t >= 0.0)
+    {
+        return Err(bad(
+            "vrrelax",
+            t,
+            "expected a time >= 0 in seconds (0: mass and h follow the resolution map exactly)",
+        ));
+    }
     let threads = a.value::<usize>(TOOL, "ompthreads", "a thread count")?;
     if a.has("stable") {
         notes.push("-stable: accepted (surge results do not depend on the thread count)".into());
@@ -761,6 +778,7 @@ pub fn parse_args(argv: &[String]) -> Result<Option<RunOptions>> {
         shifting,
         kgc,
         kgc_walls,
+        vr_relax,
         tmax: tmax.map(f32r),
         tout: tout.map(f32r),
         cfl: cfl.map(f32r),
@@ -798,6 +816,9 @@ pub fn apply_overrides(opts: &RunOptions, case: &mut LoadedCase) {
     }
     if let Some(v) = opts.vr {
         p.variable_resolution = v;
+    }
+    if let Some(t) = opts.vr_relax {
+        p.vr_relax_time = t;
     }
     if opts.symplectic {
         p.step_algorithm = 2;
