@@ -170,6 +170,9 @@ fn eulerian_run_with_a_steep_band_warns() {
         (&case2, None, None),
         (&narrow, None, Some(warning2)),
         (&narrow, Some("-vr:lagrangian"), None),
+        // The relaxation holds both (docs/vr.md §10.3).
+        (&steep, Some("-vrrelax:1"), None),
+        (&narrow, Some("-vrrelax:1"), None),
     ]
     .into_iter()
     .enumerate()
@@ -190,6 +193,19 @@ fn eulerian_run_with_a_steep_band_warns() {
             case.display()
         );
     }
+}
+
+/// The 3D basin with the steep band (buffsizeh 2, on which the exact Eulerian scheme reached
+/// 19-28 m/s at the floor of its band, docs/vr.md §7) under the Eulerian scheme with a
+/// relaxation time of 1 s (§10): h is then each particle's own, the pair gradient has no ∇h
+/// part, and it holds, with the 2D test's bounds (about 4 minutes on 2 cores).
+#[test]
+fn steep_3d_basin_holds_with_a_relaxation_time() {
+    let steep = Basin {
+        buffsizeh: Some(("3", "2")),
+        ..BASIN_3D
+    };
+    basin_run(&steep, &["-vrrelax:1"], "Eulerian");
 }
 
 /// The 3D basin under the Eulerian scheme (docs/vr.md §7): stable since its band is 3 coarse
@@ -220,6 +236,8 @@ fn with_buffsizeh(dir: &Path, stem: &str, from: &str, to: &str, name: &str) -> P
 /// A refined basin of xml_cases (both run to 4 s with a PART every 0.05 s).
 struct Basin {
     stem: &'static str,
+    /// The transition band's `buffsizeh` replaced (from, to), or the definition as it is.
+    buffsizeh: Option<(&'static str, &'static str)>,
     two_d: bool,
     /// y of the pressure sections (the middle of the tank in 3D).
     y: f64,
@@ -227,18 +245,21 @@ struct Basin {
 
 const BASIN_2D: Basin = Basin {
     stem: "StillWaterVR2D",
+    buffsizeh: None,
     two_d: true,
     y: 0.0,
 };
 
 const BASIN_3D: Basin = Basin {
     stem: "StillWaterVR3D",
+    buffsizeh: None,
     two_d: false,
     y: 4.0,
 };
 
 const BASIN_2D_MDBC: Basin = Basin {
     stem: "StillWaterVR2D_mDBC",
+    buffsizeh: None,
     two_d: true,
     y: 0.0,
 };
@@ -362,7 +383,13 @@ fn mdbc_basin(extra: &[&str]) {
 fn basin_run(bs: &Basin, extra: &[&str], scheme: &str) -> tempfile::TempDir {
     let lagrangian = scheme == "Lagrangian";
     let tmp = tempfile::tempdir().unwrap();
-    let case = gencase_of(tmp.path(), bs.stem, "1");
+    let (case, def_path) = match bs.buffsizeh {
+        None => (gencase_of(tmp.path(), bs.stem, "1"), def_of(bs.stem)),
+        Some((from, to)) => (
+            with_buffsizeh(tmp.path(), bs.stem, from, to, "Edited"),
+            tmp.path().join("Edited_Def.xml"),
+        ),
+    };
     let out = tmp.path().join("out");
     let mut args = vec![
         "run",
@@ -464,7 +491,7 @@ fn basin_run(bs: &Basin, extra: &[&str], scheme: &str) -> tempfile::TempDir {
     let fluid_ids: Vec<u32> = first.idp[npb..].to_vec();
     let (mut dsum, mut nband, mut dmax) = (0.0f64, 0usize, 0.0f64);
     let (mut m0, mut m1) = (0.0f64, 0.0f64);
-    let cased = CaseDef::load(&def_of(bs.stem), &LoadOptions { dp: Some(1.0) }).unwrap();
+    let cased = CaseDef::load(&def_path, &LoadOptions { dp: Some(1.0) }).unwrap();
     let map = surge::vr::generate::generate_eulerian(&cased).unwrap().map;
     let mut bound = 0.0f64;
     for id in &fluid_ids {

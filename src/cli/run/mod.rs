@@ -59,12 +59,12 @@ const EULERIAN_2D_BUFFSIZEH: f64 = 1.25;
 fn eulerian_band_warning(map: &crate::vr::map::ResolutionMap, two_d: bool) -> Option<String> {
     if !two_d && map.mass_gradient() > EULERIAN_3D_MASS_GRADIENT {
         Some(format!(
-            "VariableResolution=1 (Eulerian) in 3D with a steep transition band (3 ln(dpratio)/buffsizeh = {:.2} > {EULERIAN_3D_MASS_GRADIENT}): unstable in surge's tests (the refined 3D still basin with buffsizeh 2 reaches 19 m/s at the floor of its band after 2 s, docs/vr.md §7); a wider band (buffsizeh >= 3 per factor 2 of dpratio) or -vr:lagrangian holds it",
+            "VariableResolution=1 (Eulerian) in 3D with a steep transition band (3 ln(dpratio)/buffsizeh = {:.2} > {EULERIAN_3D_MASS_GRADIENT}): unstable in surge's tests (the refined 3D still basin with buffsizeh 2 reaches 19 m/s at the floor of its band after 2 s, docs/vr.md §7); a wider band (buffsizeh >= 3 per factor 2 of dpratio), a VrRelaxTime > 0 (-vrrelax:<s>, §10) or -vr:lagrangian holds it",
             map.mass_gradient()
         ))
     } else if two_d && map.narrowest_band() < EULERIAN_2D_BUFFSIZEH {
         Some(format!(
-            "VariableResolution=1 (Eulerian) in 2D with a narrow transition band (buffsizeh {} < {EULERIAN_2D_BUFFSIZEH} parent h): the refined 2D still basin with buffsizeh 1 has bursts of fluid speed to 4.8 m/s at the floor of its band (docs/vr.md §7; calm from 1.25 on); a wider band or -vr:lagrangian holds it",
+            "VariableResolution=1 (Eulerian) in 2D with a narrow transition band (buffsizeh {} < {EULERIAN_2D_BUFFSIZEH} parent h): the refined 2D still basin with buffsizeh 1 has bursts of fluid speed to 4.8 m/s at the floor of its band (docs/vr.md §7; calm from 1.25 on); a wider band, a VrRelaxTime > 0 (-vrrelax:<s>, §10) or -vr:lagrangian holds it",
             map.narrowest_band()
         ))
     } else {
@@ -189,6 +189,7 @@ pub fn execute(opts: &RunOptions, stop: Option<Arc<AtomicBool>>) -> Result<()> {
     };
     if let Some(v) = &vr_data
         && cfg.variable_resolution == Some(crate::vr::scheme::VrScheme::Eulerian)
+        && cfg.vr_relax_time == 0.0
         && let Some(w) = eulerian_band_warning(&v.map, c.data2d)
     {
         feature_warnings.push(w);
