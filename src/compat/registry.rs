@@ -57,6 +57,10 @@ pub fn options(tier: super::Tier) -> &'static [ExecOption] {
     }
 }
 
+/// The dpratio of every VR definition of the registry (`vr_source`): its finest dp is the
+/// coarse dp / this (the report pairs a VR run with the uniform run there).
+pub const VR_DPRATIO: f64 = 2.0;
+
 /// Where a case definition comes from.
 #[derive(Clone, Copy, Debug)]
 pub enum Source {
@@ -588,6 +592,26 @@ pub fn accuracy_cases() -> Vec<AccuracyCase> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every VR definition refines by VR_DPRATIO, and by nothing else (the report's pairing
+    /// of a VR run with the uniform run at its finest dp relies on it).
+    #[test]
+    fn vr_definitions_refine_by_the_registry_ratio() {
+        let want = format!(r#"<dpratio v="{VR_DPRATIO}" />"#);
+        let mut n = 0;
+        for c in accuracy_cases() {
+            if let Some(Source::Bundled(name, text)) = c.vr_source {
+                assert!(text.contains(&want), "{name}: no {want}");
+                assert_eq!(
+                    text.matches("<dpratio").count(),
+                    text.matches(&want).count(),
+                    "{name}: another dpratio"
+                );
+                n += 1;
+            }
+        }
+        assert!(n >= 3, "{n} VR definitions");
+    }
 
     #[test]
     fn poiseuille_template_scales_the_walls() {

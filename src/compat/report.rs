@@ -320,6 +320,50 @@ pub fn markdown(res: &SuiteResult, tier: Tier, cmd: &str) -> String {
     s
 }
 
+/// The VR runs of `case` paired with the uniform run (`baseline`) at their finest dp, coarse
+/// dp / `ratio`, where both ran: issue 7's acceptance compares a VR run with the uniform run
+/// at its fine resolution (an error close to it, with fewer particles and less run time).
+pub fn vr_fine_pairs<'a>(rows: &'a [Row], case: &str, ratio: f64) -> Vec<(&'a Row, &'a Row)> {
+    let base = ok_rows(rows, case, "baseline");
+    rows.iter()
+        .filter(|r| r.case == case && r.status == Status::Ok && r.option.starts_with("vr"))
+        .filter_map(|r| {
+            base.iter()
+                .find(|b| (b.dp * ratio / r.dp - 1.0).abs() < 1e-6)
+                .map(|b| (r, *b))
+        })
+        .collect()
+}
+
+fn vr_fine_section(s: &mut String, case: &AccuracyCase, rows: &[Row]) {
+    let pairs = vr_fine_pairs(rows, case.name, super::registry::VR_DPRATIO);
+    if pairs.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        s,
+        "\nVR against the uniform run at its finest dp (the coarse dp / {}; issue 7 asks for an error close to it with at least 40% fewer particles and less run time):\n\n| option | coarse dp | particles | wall s | error | uniform dp | particles | wall s | error | fewer particles | wall ratio |\n|---|---|---|---|---|---|---|---|---|---|---|",
+        super::registry::VR_DPRATIO
+    );
+    for (v, b) in pairs {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {:.4e} | {} | {} | {} | {:.4e} | {:.0}% | {:.2} |",
+            v.option,
+            v.dp,
+            v.particles,
+            fmt_s(v.wall_s),
+            v.error,
+            b.dp,
+            b.particles,
+            fmt_s(b.wall_s),
+            b.error,
+            100.0 * (1.0 - v.particles as f64 / b.particles.max(1) as f64),
+            v.wall_s / b.wall_s.max(1e-9)
+        );
+    }
+}
+
 fn case_section(s: &mut String, case: &AccuracyCase, rows: &[Row], tier: Tier) {
     let _ = writeln!(
         s,
@@ -383,6 +427,7 @@ fn case_section(s: &mut String, case: &AccuracyCase, rows: &[Row], tier: Tier) {
             let _ = writeln!(s, "- {o}: {}", why.replace('|', "/"));
         }
     }
+    vr_fine_section(s, case, rows);
     let mut opts: Vec<&str> = Vec::new();
     for r in rows
         .iter()
@@ -502,6 +547,39 @@ mod tests {
         // kgc1 has the same colour in both panels.
         assert_eq!(p[0].series[1].color, p[1].series[0].color);
         assert_ne!(p[0].series[0].color, p[0].series[1].color);
+    }
+
+    /// A VR row is paired with the baseline at its coarse dp / 2 where that ran, and only
+    /// then; the report's table gives the particles saved and the wall-time ratio.
+    #[test]
+    fn vr_rows_pair_with_the_uniform_fine_run() {
+        let mut rows = vec![
+            row("baseline", 0.1, 10.0, 0.34),
+            row("baseline", 0.05, 40.0, 0.2),
+            row("vr-relaxed", 0.1, 30.0, 0.16),
+            row("vr", 0.07, 60.0, 0.6),
+            row("kgc1", 0.1, 11.0, 0.3),
+        ];
+        rows[1].particles = 2237;
+        rows[2].particles = 1069;
+        let p = vr_fine_pairs(&rows, "c", 2.0);
+        assert_eq!(p.len(), 1);
+        assert_eq!(
+            (p[0].0.option.as_str(), p[0].0.dp, p[0].1.dp),
+            ("vr-relaxed", 0.1, 0.05)
+        );
+        let cases = super::super::registry::accuracy_cases();
+        let case = cases.iter().find(|c| c.name == "piston2d").unwrap();
+        let mut named = rows.clone();
+        named.iter_mut().for_each(|r| r.case = "piston2d".into());
+        let mut s = String::new();
+        vr_fine_section(&mut s, case, &named);
+        assert!(
+            s.contains("| vr-relaxed | 0.1 | 1069 |")
+                && s.contains("| 0.05 | 2237 |")
+                && s.contains("| 52% | 0.75 |"),
+            "{s}"
+        );
     }
 
     #[test]
