@@ -42,10 +42,19 @@ fn refined_basin(kgc: i32) {
     let v = generate_eulerian(&case).unwrap();
     let mut sim = VrRun::new(&case, &v).unwrap();
     let (rho0, gz, depth) = (1000.0f64, 9.81f64, 15.0f64);
-    let (pos0, mass0, npb) = {
+    // The solver keeps its fluid in cell order (src/vr/cell_order.rs): each particle's start
+    // position and generated mass are looked up by its Idp.
+    let (pos0, gen_mass, mass0, npb) = {
         let s = sim.state();
+        let mut pos0 = vec![[0.0f64; 3]; s.pos.len()];
+        let mut gen_mass = vec![0.0f32; s.pos.len()];
+        for (i, &id) in s.idp.iter().enumerate() {
+            pos0[id as usize] = s.pos[i];
+            gen_mass[id as usize] = v.mass[i];
+        }
         (
-            s.pos.to_vec(),
+            pos0,
+            gen_mass,
             s.mass[s.npb..].iter().map(|&m| m as f64).sum::<f64>(),
             s.npb,
         )
@@ -86,9 +95,10 @@ fn refined_basin(kgc: i32) {
     // (17.5 < x < 21), and the largest displacement of any fluid particle.
     let (mut dsum, mut nband, mut dmax) = (0.0f64, 0usize, 0.0f64);
     for i in s.npb..s.pos.len() {
-        let d = [0, 2].map(|a| s.pos[i][a] - pos0[i][a]);
+        let id = s.idp[i] as usize;
+        let d = [0, 2].map(|a| s.pos[i][a] - pos0[id][a]);
         dmax = dmax.max((d[0] * d[0] + d[1] * d[1]).sqrt());
-        if (17.5..21.0).contains(&pos0[i][0]) {
+        if (17.5..21.0).contains(&pos0[id][0]) {
             dsum += d[0];
             nband += 1;
         }
@@ -125,11 +135,12 @@ fn refined_basin(kgc: i32) {
     // of ∇m along the path.
     let mut bound = 0.0f64;
     for i in s.npb..s.pos.len() {
-        let mid = [0, 1, 2].map(|a| 0.5 * (s.pos[i][a] + pos0[i][a]));
+        let id = s.idp[i] as usize;
+        let mid = [0, 1, 2].map(|a| 0.5 * (s.pos[i][a] + pos0[id][a]));
         let r = v.map.at(mid);
-        let c = v.mass[i] as f64 / v.map.at(pos0[i]).mass;
+        let c = gen_mass[id] as f64 / v.map.at(pos0[id]).mass;
         let gm: f64 = r.grad_ln_dp.iter().map(|g| g * g).sum::<f64>().sqrt() * 2.0 * r.mass;
-        let d = ((s.pos[i][0] - pos0[i][0]).powi(2) + (s.pos[i][2] - pos0[i][2]).powi(2)).sqrt();
+        let d = ((s.pos[i][0] - pos0[id][0]).powi(2) + (s.pos[i][2] - pos0[id][2]).powi(2)).sqrt();
         bound += c * gm * d;
     }
     let bound = 2.0 * bound / mass0;

@@ -46,10 +46,19 @@ fn basin(kgc: i32) -> Basin {
     let v = generate_eulerian(&case).unwrap();
     let mut sim = VrRun::new(&case, &v).unwrap();
     let (rho0, gz, depth) = (1000.0f64, 9.81f64, 15.0f64);
-    let (pos0, mass0, npb) = {
+    // The solver keeps its fluid in cell order (src/vr/cell_order.rs): each particle's start
+    // position and generated mass are looked up by its Idp.
+    let (pos0, gen_mass, mass0, npb) = {
         let s = sim.state();
+        let mut pos0 = vec![[0.0f64; 3]; s.pos.len()];
+        let mut gen_mass = vec![0.0f32; s.pos.len()];
+        for (i, &id) in s.idp.iter().enumerate() {
+            pos0[id as usize] = s.pos[i];
+            gen_mass[id as usize] = v.mass[i];
+        }
         (
-            s.pos.to_vec(),
+            pos0,
+            gen_mass,
             s.mass[s.npb..].iter().map(|&m| m as f64).sum::<f64>(),
             s.npb,
         )
@@ -101,21 +110,21 @@ fn basin(kgc: i32) -> Basin {
         }
     }
     let s = sim.state();
-    // The solver keeps the generation's order (no particle lost: checked above).
     let (mut dsum, mut nband, mut dmax, mut bound) = (0.0f64, 0usize, 0.0f64, 0.0f64);
     for i in s.npb..s.pos.len() {
-        let d = [0, 2].map(|a| s.pos[i][a] - pos0[i][a]);
+        let id = s.idp[i] as usize;
+        let d = [0, 2].map(|a| s.pos[i][a] - pos0[id][a]);
         let dist = (d[0] * d[0] + d[1] * d[1]).sqrt();
         dmax = dmax.max(dist);
-        if (16.0..21.0).contains(&pos0[i][0]) {
+        if (16.0..21.0).contains(&pos0[id][0]) {
             dsum += d[0];
             nband += 1;
         }
         // |ΔM| ≤ Σ c_i |∇m(x̄_i)| |Δx_i| (x̄ the midpoint; ×2 below for the variation of ∇m
         // along the path), as tests/vr_run.rs.
-        let mid = [0, 1, 2].map(|a| 0.5 * (s.pos[i][a] + pos0[i][a]));
+        let mid = [0, 1, 2].map(|a| 0.5 * (s.pos[i][a] + pos0[id][a]));
         let r = v.map.at(mid);
-        let c = v.mass[i] as f64 / v.map.at(pos0[i]).mass;
+        let c = gen_mass[id] as f64 / v.map.at(pos0[id]).mass;
         let gm: f64 = r.grad_ln_dp.iter().map(|g| g * g).sum::<f64>().sqrt() * 2.0 * r.mass;
         bound += c * gm * dist;
     }
@@ -263,7 +272,8 @@ fn isolated_particles_with_vr_kgc_fall_freely() {
         // particle: nothing else enters the supports (2h̄ = 1.41 m in the fine region, at most
         // 2.12 m with a coarse wall particle).
         for (k, start) in lone.iter().enumerate() {
-            let i = npb + k;
+            // By Idp: the solver keeps its fluid in cell order.
+            let i = s.idp.iter().position(|&id| id as usize == npb + k).unwrap();
             let (q, vz) = (s.pos[i], s.vel[i][2] as f64);
             eprintln!(
                 "kgc {kgc}: particle {k} at t={t:.4}: x {:.6} z {:.6} (free fall {z_exact:.6}), vz {vz:.5} ({vz_exact:.5}), rho {}",
