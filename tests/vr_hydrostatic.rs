@@ -42,8 +42,8 @@ fn refined_basin(kgc: i32) {
     let v = generate_eulerian(&case).unwrap();
     let mut sim = VrRun::new(&case, &v).unwrap();
     let (rho0, gz, depth) = (1000.0f64, 9.81f64, 15.0f64);
-    // The solver keeps its fluid in cell order (src/vr/cell_order.rs): each particle's start
-    // position and generated mass are looked up by its Idp.
+    // Each particle's start position and generated mass are kept by its Idp, not by its place
+    // in the arrays, which a solver is free to reorder.
     let (pos0, gen_mass, mass0, npb) = {
         let s = sim.state();
         let mut pos0 = vec![[0.0f64; 3]; s.pos.len()];

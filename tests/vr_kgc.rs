@@ -46,8 +46,8 @@ fn basin(kgc: i32) -> Basin {
     let v = generate_eulerian(&case).unwrap();
     let mut sim = VrRun::new(&case, &v).unwrap();
     let (rho0, gz, depth) = (1000.0f64, 9.81f64, 15.0f64);
-    // The solver keeps its fluid in cell order (src/vr/cell_order.rs): each particle's start
-    // position and generated mass are looked up by its Idp.
+    // Each particle's start position and generated mass are kept by its Idp, not by its place
+    // in the arrays, which a solver is free to reorder.
     let (pos0, gen_mass, mass0, npb) = {
         let s = sim.state();
         let mut pos0 = vec![[0.0f64; 3]; s.pos.len()];
@@ -272,7 +272,7 @@ fn isolated_particles_with_vr_kgc_fall_freely() {
         // particle: nothing else enters the supports (2h̄ = 1.41 m in the fine region, at most
         // 2.12 m with a coarse wall particle).
         for (k, start) in lone.iter().enumerate() {
-            // By Idp: the solver keeps its fluid in cell order.
+            // By Idp, not by place in the arrays.
             let i = s.idp.iter().position(|&id| id as usize == npb + k).unwrap();
             let (q, vz) = (s.pos[i], s.vel[i][2] as f64);
             eprintln!(

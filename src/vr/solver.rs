@@ -73,12 +73,12 @@ pub struct VrSim<D: Ddt, C: Correction = NoKgc> {
     pub mass: Vec<f32>,
     pub h: Vec<f32>,
     /// ∇h at each particle (from the map).
-    pub(super) grad_h: Vec<[f32; 3]>,
+    grad_h: Vec<[f32; 3]>,
     /// ∇m at each particle.
-    pub(super) grad_m: Vec<[f32; 3]>,
+    grad_m: Vec<[f32; 3]>,
     /// c_i = m_i/m(x_i) at the start (the generator's calibration, docs/vr.md §4.1): the mass
     /// follows the map as c_i·m(x_i).
-    pub(super) coef: Vec<f32>,
+    coef: Vec<f32>,
     pub map: ResolutionMap,
     pub phys: VrPhysics,
     pub time: f64,
@@ -106,7 +106,7 @@ pub struct VrSim<D: Ddt, C: Correction = NoKgc> {
     /// as in the uniform solver, docs/kgc.md §8.3): one neighbour walk per evaluation
     /// instead of two. Empty at the start (and without KGC): the evaluation then computes
     /// them first.
-    pub(super) kgc_lag: Vec<Coeffs32>,
+    kgc_lag: Vec<Coeffs32>,
     /// Whether mass and h follow the map (Eulerian) or stay each particle's own (Lagrangian,
     /// docs/vr.md §9): chosen once, tested once per position update and per evaluation.
     scheme: VrScheme,
@@ -119,9 +119,7 @@ pub struct VrSim<D: Ddt, C: Correction = NoKgc> {
     pub(super) mdbc: Option<Box<crate::sph::sim::mdbc::Mdbc>>,
     /// The Eulerian scheme with a relaxation time (`VrRelaxTime` > 0, docs/vr.md §10): None
     /// when mass and h follow the map exactly, or stay (Lagrangian).
-    pub(super) relax: Option<Relax>,
-    /// The buffers of the fluid's sort by cell, once per step (src/vr/cell_order.rs).
-    pub(super) sort: super::cell_order::SortBuffers,
+    relax: Option<Relax>,
 }
 
 /// Mass and h relaxing to the map (docs/vr.md §10) through two first-order stages of τ/2
@@ -133,7 +131,7 @@ pub(super) struct Relax {
     /// (dh_i/dt, dm_i/dt) of every particle at the last update (zero for boundaries): the
     /// rates S_CE, S_ME and the continuity's ∂W/∂h term read, as the Eulerian scheme reads
     /// v·∇h and v·∇m.
-    pub(super) rate: Vec<(f32, f32)>,
+    rate: Vec<(f32, f32)>,
     /// The first stage (s_i for the mass, then for h) of every particle.
     pub(super) stage_mass: Vec<f32>,
     pub(super) stage_h: Vec<f32>,
@@ -299,7 +297,6 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             pair_path: crate::sph::sim::pair_path_from_env(),
             mdbc: None,
             relax: None,
-            sort: Default::default(),
         };
         s.update_resolution(0..np);
         match coef0.filter(|c| c.len() == np && relax_time > 0.0) {
@@ -945,8 +942,6 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
         let g = self.phys.gravity;
         let rho0 = self.phys.rhop0;
         let npb = self.p.npb;
-        // The fluid in cell order for the pair loops of this step (src/vr/cell_order.rs).
-        self.sort_fluid();
         let np = self.p.len();
         // mDBC's boundary densities at n (SlipMode 1: not again before the corrector).
         self.mdbc_correction();
