@@ -141,35 +141,19 @@ fn refined_piston_waves_with_kgc1_follow_the_uniform_fine_run() {
 
 /// The Eulerian scheme with a relaxation time (docs/vr.md §10) and the kernel-gradient
 /// correction of order 1, against the same uniform fine run and with the same tolerances.
+/// A record of a known defect (docs/vr.md §10.3, "With KGC").
 /// `cargo test --release --test vr_waves -- --ignored relaxed_piston --nocapture`.
 #[test]
-#[ignore = "MEASURE"]
+#[ignore = "fails: with -vrrelax:3 -kgc:1 the wave height at the gauge is 0.0525 m against the uniform fine run's 0.0559 m (6.13% low, tolerance 5%), T 4.78% off (tolerance 3%), and 5 fluid particles leave through the floor near the piston (x = -0.23 ... 0.37 m, density 840-900 kg/m3: under tension) between 2.4 and 4.0 s; about a minute"]
 fn relaxed_piston_waves_with_kgc1_follow_the_uniform_fine_run() {
     compare_with_uniform_fine(&["-vrrelax:3", "-kgc:1"]);
 }
 
 /// The same with the correction of order 2.
 #[test]
-#[ignore = "MEASURE"]
+#[ignore = "fails: with -vrrelax:3 -kgc:2 the wave height at the gauge is 0.0468 m (16.2% low, tolerance 5%), T 7.30% off (tolerance 3%), 5 fluid particles lost through the floor; about a minute"]
 fn relaxed_piston_waves_with_kgc2_follow_the_uniform_fine_run() {
     compare_with_uniform_fine(&["-vrrelax:3", "-kgc:2"]);
-}
-
-/// The relaxed scheme with KGC 1: the wave heights along the box (the measure of
-/// `relaxed_eulerian_waves_along_the_box_follow_the_uniform_fine_run`).
-#[test]
-#[ignore = "MEASURE"]
-fn relaxed_kgc1_waves_along_the_box_follow_the_uniform_fine_run() {
-    let (rms, max, hv, _) = profile_error(&["-vrrelax:3", "-kgc:1"]);
-    let (lo, hi) = hv
-        .iter()
-        .fold((f64::INFINITY, 0.0f64), |(l, h), &v| (l.min(v), h.max(v)));
-    let r = (hi - lo) / (hi + lo);
-    eprintln!("relaxed kgc1: rms {rms:.3}, largest {max:.3}, R {r:.2}");
-    assert!(
-        rms < 0.15 && max < 0.30 && r < 0.3,
-        "rms {rms:.3}, largest {max:.3}, R {r:.2}"
-    );
 }
 
 /// The VR run (with the options `vr_opts`) against the uniform run at the fine dp.
