@@ -11,22 +11,25 @@ use surge::case::{CaseDef, LoadOptions};
 use surge::vr::generate::generate_eulerian;
 use surge::vr::solver::VrRun;
 
-/// Measured with the band's relaxation (src/vr/relax.rs; release, 2-core VM, 189 s for the two
-/// tests in parallel): worst pressure error 2.45% / 3.56% / 2.95% of rho0 g H at the coarse /
-/// transition / fine sections, rms speed ≤ 0.120 m/s, mean x drift of the band particles
-/// 3.23 cm (0.13 fine spacings), fluid mass change −1.62e-3 (before the relaxation: 2.50% /
-/// 1.90% / 2.96%, 2.85 cm, −2.2e-3).
+/// Measured with the band's relaxation (src/vr/relax.rs; release, 2-core VM, 2026-12-25,
+/// 132 s for the two tests in parallel): worst pressure error 2.44% / 3.61% / 2.94% of
+/// rho0 g H at the coarse / transition / fine sections, rms speed ≤ 0.120 m/s, mean x drift of
+/// the band particles 3.30 cm (0.13 fine spacings), fluid mass change −1.68e-3 (an earlier
+/// build 2.45% / 3.56% / 2.95%, 3.23 cm; before the relaxation: 2.50% / 1.90% / 2.96%,
+/// 2.85 cm, −2.2e-3).
 #[test]
-#[ignore = "acceptance run, about 8 minutes in release on the shared CI box: cargo test --release --test vr_hydrostatic -- --ignored"]
+#[ignore = "acceptance run, about 2-8 minutes in release on the 2-core VM: cargo test --release --test vr_hydrostatic -- --ignored"]
 fn refined_basin_is_hydrostatic() {
     refined_basin(0);
 }
 
 /// The same with the kernel-gradient correction of order 1 (docs/vr.md §8; issue 7: "with and
 /// without KGC"), the same tolerances. Measured with the band's relaxation (src/vr/relax.rs;
-/// the run above, in parallel): worst pressure error 1.30% / 3.04% / 1.68% of rho0 g H, rms
-/// speed ≤ 0.208 m/s, band drift 1.52 cm, fluid mass change −1.53e-3. Without the relaxation
-/// the band drifted 5.43 cm, beyond the 5 cm bound (docs/vr.md §8.3).
+/// the run above, in parallel): worst pressure error 1.24% / 3.05% / 1.64% of rho0 g H, rms
+/// speed ≤ 0.179 m/s, band drift 2.15 cm, fluid mass change −1.93e-3 (an earlier build 1.30% /
+/// 3.04% / 1.68%, 1.52 cm: builds that only reorder sums move the drift by about a
+/// centimetre). Without the relaxation the band drifted 5.43 cm, beyond the 5 cm bound
+/// (docs/vr.md §8.3).
 #[test]
 #[ignore = "acceptance run, about 3 minutes in release on the 2-core VM: cargo test --release --test vr_hydrostatic -- --ignored"]
 fn refined_basin_with_kgc1_is_hydrostatic() {
@@ -42,23 +45,7 @@ fn refined_basin(kgc: i32) {
     let v = generate_eulerian(&case).unwrap();
     let mut sim = VrRun::new(&case, &v).unwrap();
     let (rho0, gz, depth) = (1000.0f64, 9.81f64, 15.0f64);
-    // Each particle's start position and generated mass are kept by its Idp, not by its place
-    // in the arrays, which a solver is free to reorder.
-    let (pos0, gen_mass, mass0, npb) = {
-        let s = sim.state();
-        let mut pos0 = vec![[0.0f64; 3]; s.pos.len()];
-        let mut gen_mass = vec![0.0f32; s.pos.len()];
-        for (i, &id) in s.idp.iter().enumerate() {
-            pos0[id as usize] = s.pos[i];
-            gen_mass[id as usize] = v.mass[i];
-        }
-        (
-            pos0,
-            gen_mass,
-            s.mass[s.npb..].iter().map(|&m| m as f64).sum::<f64>(),
-            s.npb,
-        )
-    };
+    let (pos0, gen_mass, mass0, npb) = common::vr_start_by_idp(&sim, &v.mass);
     let nf = pos0.len() - npb;
     eprintln!("{} particles ({nf} fluid)", pos0.len());
     let sections = [7.5, 19.3, 25.0];

@@ -46,23 +46,7 @@ fn basin(kgc: i32) -> Basin {
     let v = generate_eulerian(&case).unwrap();
     let mut sim = VrRun::new(&case, &v).unwrap();
     let (rho0, gz, depth) = (1000.0f64, 9.81f64, 15.0f64);
-    // Each particle's start position and generated mass are kept by its Idp, not by its place
-    // in the arrays, which a solver is free to reorder.
-    let (pos0, gen_mass, mass0, npb) = {
-        let s = sim.state();
-        let mut pos0 = vec![[0.0f64; 3]; s.pos.len()];
-        let mut gen_mass = vec![0.0f32; s.pos.len()];
-        for (i, &id) in s.idp.iter().enumerate() {
-            pos0[id as usize] = s.pos[i];
-            gen_mass[id as usize] = v.mass[i];
-        }
-        (
-            pos0,
-            gen_mass,
-            s.mass[s.npb..].iter().map(|&m| m as f64).sum::<f64>(),
-            s.npb,
-        )
-    };
+    let (pos0, gen_mass, mass0, npb) = common::vr_start_by_idp(&sim, &v.mass);
     let nf = pos0.len() - npb;
     let sections = [7.5, 18.6, 25.0];
     let heights = [2.0, 5.0, 8.0, 11.0];

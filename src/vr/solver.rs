@@ -517,23 +517,28 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
         // dh_j/dt = v_j·∇h_j and dm_j/dt = v_j·∇m_j along the trajectories (docs/vr.md §3.1):
         // fluid particles follow the map; boundary particles keep their generated mass and h
         // (fixed walls do not move, moving bodies carry their own lattice: §3.6), so theirs
-        // are zero even when they move. Without MAP (Lagrangian) there are none.
-        let rate: Vec<(f32, f32)> = (0..if MAP { np } else { 0 })
-            .into_par_iter()
-            .map(|j| {
-                if j < npb {
-                    return (0.0, 0.0);
-                }
-                if let Some(rx) = &self.relax {
-                    return rx.rate[j];
-                }
-                let (v, gh, gm) = (self.p.vel[j], self.grad_h[j], self.grad_m[j]);
-                (
-                    v[0] * gh[0] + v[1] * gh[1] + v[2] * gh[2],
-                    v[0] * gm[0] + v[1] * gm[1] + v[2] * gm[2],
-                )
-            })
-            .collect();
+        // are zero even when they move. Without MAP (Lagrangian) there are none. With a
+        // relaxation time (§10) they are the relaxation's, kept from the last update.
+        let rate_map: Vec<(f32, f32)>;
+        let rate: &[(f32, f32)] = match &self.relax {
+            Some(rx) => &rx.rate,
+            None => {
+                rate_map = (0..if MAP { np } else { 0 })
+                    .into_par_iter()
+                    .map(|j| {
+                        if j < npb {
+                            return (0.0, 0.0);
+                        }
+                        let (v, gh, gm) = (self.p.vel[j], self.grad_h[j], self.grad_m[j]);
+                        (
+                            v[0] * gh[0] + v[1] * gh[1] + v[2] * gh[2],
+                            v[0] * gm[0] + v[1] * gm[1] + v[2] * gm[2],
+                        )
+                    })
+                    .collect();
+                &rate_map
+            }
+        };
         // The pair constants that do not depend on h̄.
         let base = pair_base(&ph);
         // The lanes (src/vr/lanes.rs) unless the scalar loop is asked for.
@@ -548,7 +553,7 @@ impl<D: Ddt, C: Correction> VrSim<D, C> {
             grad_h: &self.grad_h,
             press: &press,
             inv_rho: &inv_rho,
-            rate: &rate,
+            rate,
             kgc: &[],
             npb,
         };
@@ -1960,6 +1965,9 @@ mod tests {
                 "{i}: h {} vs {want_h}",
                 h[i]
             );
+            // The rate is the difference s − m of two f32 values of about mt over τ₂, so it
+            // carries their accumulated rounding (the 1e-5 of mt above) over τ₂; 1e-4 leaves
+            // room for both values' errors and the f32 divide.
             let (rh, rm) = rx.rate[i];
             let (want_rm, want_rh) = (-(m0[i] as f64 - mt) * slope, -(h0[i] as f64 - r.h) * slope);
             assert!(

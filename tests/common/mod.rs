@@ -138,3 +138,21 @@ pub fn vr_rms_speed(sim: &surge::vr::solver::VrRun) -> f64 {
         .sum();
     (v2 / (s.pos.len() - s.npb) as f64).sqrt()
 }
+
+/// The start of a VR run, kept by Idp rather than by place in the arrays (which a solver may
+/// reorder, and compacts when it excludes particles): every particle's start position and
+/// generated mass (`gen_mass` in the state's order), by Idp; the fluid mass; npb.
+pub fn vr_start_by_idp(
+    sim: &surge::vr::solver::VrRun,
+    gen_mass: &[f32],
+) -> (Vec<[f64; 3]>, Vec<f32>, f64, usize) {
+    let s = sim.state();
+    let mut pos0 = vec![[0.0f64; 3]; s.pos.len()];
+    let mut mass_by_idp = vec![0.0f32; s.pos.len()];
+    for (i, &id) in s.idp.iter().enumerate() {
+        pos0[id as usize] = s.pos[i];
+        mass_by_idp[id as usize] = gen_mass[i];
+    }
+    let fluid_mass = s.mass[s.npb..].iter().map(|&m| m as f64).sum::<f64>();
+    (pos0, mass_by_idp, fluid_mass, s.npb)
+}
